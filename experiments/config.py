@@ -26,7 +26,10 @@ import typing
 from dataclasses import dataclass
 from pathlib import Path
 
-STRATEGIES = ("onboard", "spatiotemporal", "border")
+from network.config import STRATEGIES as NETWORK_STRATEGIES
+
+#: What a run can navigate with: the ring alone, or the ring plus one of the network's queries.
+STRATEGIES = ("onboard", *NETWORK_STRATEGIES)
 #: Fields of a section that are set from [run], not by the user, so each fact has one home.
 DERIVED = {"network": ("strategy", "query_range")}
 

@@ -1,67 +1,129 @@
 """One navigation episode of the paper's experiment, in simulated time.
 
-The loop (SPEC section 1): the robot sets off at ``run.start_time`` of fire time; MuJoCo steps
-at ``run.physics_dt``; every ``run.control_dt`` the temperature at the robot's base is sampled
-(for safety), the sensor network is advanced (queries go out on schedule, data arrive with radio
-delays; each delivered message waits in the controller's FIFO for
-``run.message_processing_time`` before its reading is used) and the tracking controller sets the
-wheels. The ring sensors read the fire at their sites every ``run.onboard_period``. Every
-``run.replan_period`` (the data period), and after a quarter of it when news comes in (a mote
-heard for the first time, a reading that crossed the safety threshold, the ring meeting danger), the planner reweights the roadmap with everything known and replans from
-the robot's current position. With no path the robot holds and retries. The run ends at
-the goal, at ``run.end_time`` or after ``run.stall_timeout`` s without progress.
+The robot sets off at ``run.start_time`` of fire time. Each control period (``run.control_dt``,
+a whole number of ``run.physics_dt`` MuJoCo steps) is one ``Episode.step``, in this order (the
+shape of ``dm_control``'s ``control.Environment.step``):
 
-``run_episode(cfg)`` returns a JSON-able dict (see ``RESULT_FIELDS``); the full config is in it,
+1. ``sense``: the temperature at the robot's base (for safety) and, every ``run.onboard_period``,
+   the 16 ring sensors; the trajectory and the running figures are updated.
+2. ``check_end``: at the goal, at ``run.end_time``, or after ``run.stall_timeout`` s without
+   0.5 m of progress toward the goal, the episode is over.
+3. ``receive``: the sensor network is advanced to now (queries go out on schedule, data arrive
+   with radio delays); deliveries queue in the controller's ``MessageInbox`` and become readings
+   of the ``RobotView`` once processed.
+4. ``replan_if_due``: every ``run.replan_period`` (the data period), and after a quarter of it
+   when news came in (a mote heard for the first time, a reading that crossed the safety
+   threshold, the ring meeting danger), the planner reweights the roadmap with everything known
+   and replans from the robot's current position. With no path the robot holds and retries.
+5. ``control``: the tracking controller sets the wheel speeds.
+6. ``step_physics``: MuJoCo advances one control period.
+
+``run_episode(cfg)`` returns the ``EpisodeResult`` as a JSON-able dict; the full config is in it,
 so ``RunConfig.from_dict(result["config"])`` reproduces the run.
+
+What a video or a user may read off a running ``Episode``: ``cfg``, ``env``, ``fire``,
+``world``, ``roadmap``, ``motes`` ((M, 2) m), ``network`` (None for on-board only), ``view``,
+``planner``, ``plan`` (the last ``PlanResult``), ``path`` ((K, 2) m, the path being tracked),
+``base_temp`` (degC at the robot's base), ``t`` (fire time, s).
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-import json
 import math
 import sys
 import time
-from collections import deque
 from pathlib import Path
 
 import numpy as np
 
 from experiments.config import RunConfig
+from experiments.inbox import MessageInbox
+from experiments.jsonio import dumps
+from simulation.files import write_atomic
 from simulation.world import PhysicsInstability
-
-RESULT_FIELDS = (
-    "status", "error", "reached", "safe", "success", "end_reason", "travel_time_s", "path_length_m",
-    "max_temperature_c", "time_above_threshold_s", "messages_sent", "messages",
-    "controller_busy_s", "messages_delivered", "replans", "no_path_replans", "no_path_reason", "contacts",
-    "min_goal_distance_m", "config",
-)
 
 #: Seed-stream index of each component (children of SeedSequence(run.seed)).
 STREAM_NETWORK = 0
+#: Progress toward the goal (m) that resets the stall clock.
+PROGRESS_M = 0.5
+TRAJECTORY_COLUMNS = ("t", "x", "y", "yaw", "temperature")
 
 
-def build_environment(cfg: RunConfig):
-    """The environment of ``cfg`` with its start/goal overrides applied and checked."""
-    return cfg.run.environment()
+class Timer:
+    """Wall-clock seconds spent per named part of the loop: ``with timer("physics"): ...``."""
+
+    PARTS = ("physics", "fire", "network", "planning", "control")
+
+    def __init__(self):
+        self.seconds = dict.fromkeys(self.PARTS, 0.0)
+
+    @contextlib.contextmanager
+    def __call__(self, part: str):
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[part] += time.perf_counter() - t0
 
 
 @dataclasses.dataclass
-class _Stats:
-    """Accumulators of one episode."""
+class EpisodeResult:
+    """What one run measured (units in the names: s, m, degC). ``to_dict`` is its JSON form."""
 
+    status: str  # "ok", or "failed" when the simulation itself broke (see ``error``)
+    error: str | None
+    reached: bool  # within run.goal_tolerance of the goal before run.end_time
+    safe: bool  # the base temperature stayed below run.safety_threshold at every control step
+    success: bool  # reached and safe
+    end_reason: str  # reached_goal, end_of_fire, stall_timeout, no_path_timeout, physics_instability
+    travel_time_s: float
+    path_length_m: float
+    max_temperature_c: float
+    time_above_threshold_s: float
+    messages_sent: int  # all radio transmissions
+    messages: dict  # the network's counts by kind
+    messages_delivered: int  # data messages handed to the controller
+    controller_busy_s: float
+    replans: int
+    no_path_replans: int
+    no_path_reason: str | None
+    contacts: int  # control steps with a robot-obstacle contact
+    min_goal_distance_m: float
+    config: dict
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+#: The fields of every result, in their documented order.
+RESULT_FIELDS = tuple(f.name for f in dataclasses.fields(EpisodeResult))
+
+
+@dataclasses.dataclass
+class _Progress:
+    """The loop's running state and accumulators (fire time t in s)."""
+
+    t: float
+    next_ring: float  # fire time of the next ring reading
+    best_t: float  # fire time of the last 0.5 m of progress toward the goal
+    best_dist: float = math.inf
+    last_replan: float = -math.inf
+    urgent: bool = False  # news since the last replan: replan after a quarter period
+    ring_was_hot: bool = False
+    n_queries: int = 0  # queries the view has been told of
+    ring: tuple | None = None  # (positions (16, 2) m, temps (16,) degC) read this step, if any
     max_temp: float = -math.inf
     above_s: float = 0.0
     path_len: float = 0.0
     replans: int = 0
     no_path: int = 0
     contacts: int = 0
-    delivered: int = 0
-    busy_s: float = 0.0
     min_goal_dist: float = math.inf
 
 
 class Episode:
-    """The parts of one run, wired together. ``run()`` executes it; attributes stay inspectable."""
+    """The parts of one run, wired together; ``run()`` executes it, ``step()`` one control period."""
 
     def __init__(self, cfg: RunConfig, fire=None):
         from planning.collision import CollisionWorld
@@ -74,12 +136,13 @@ class Episode:
         cfg.validate()
         self.cfg = cfg
         run = cfg.run
-        self.env = build_environment(cfg)
+        self.env = run.environment()
         self.fire = fire if fire is not None else fire_for(self.env, cfg.fire, progress=False)
         if self.fire.t_end < run.end_time:
             raise ValueError(f"run.end_time: {run.end_time} s is past the fire's end ({self.fire.t_end} s)")
         self.world = RobotWorld(self.env, timestep=run.physics_dt)
-        self.collision = CollisionWorld(self.env.obstacles, self.env.bounds, margin=run.collision_margin)
+        self.collision = CollisionWorld(self.env.obstacles, self.env.bounds, robot_radius=0.30,
+                                        margin=run.collision_margin)
         self.roadmap = Roadmap.build(self.collision, cfg.roadmap)
         self.motes = self.env.mote_array()
         self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes, cfg.planner)
@@ -92,18 +155,162 @@ class Episode:
             from network.robot_view import RobotView
             from network.simulator import SensorNetwork
 
-            # cfg.network carries strategy and query_range from [run] (config.DERIVED)
             self.network = SensorNetwork(self.motes, self.fire.sampler(self.motes), cfg.network,
                                          np.random.default_rng(streams[STREAM_NETWORK]), t0=run.start_time)
             self.view = RobotView(self.motes, cfg.network)
+        self.inbox = MessageInbox(run.message_processing_time, run.start_time)
+        self.n_sub = max(1, int(round(run.control_dt / run.physics_dt)))
+        self.dt = self.n_sub * run.physics_dt  # s per control step
+        self.goal = np.asarray(self.env.goal, dtype=float)
         self.path = np.zeros((0, 2))
         self.plan = None
-        self.base_temp = float("nan")  # degC at the robot's base, updated every control step
-        self.timing = {"physics": 0.0, "fire": 0.0, "network": 0.0, "planning": 0.0, "control": 0.0}
+        self.base_temp = float("nan")
+        self.timer = Timer()
+        self.progress = _Progress(t=run.start_time, next_ring=run.start_time, best_t=run.start_time)
+        self.end_reason: str | None = None  # set when the episode is over
+        self.error: str | None = None
+        self._trajectory: list[tuple] = []
+        self._prev_xy = np.asarray(self.world.pose()[:2])
 
-    def _news(self, deliveries, threshold: float) -> bool:
-        """Whether any delivery is news: a mote first heard, or one whose reading crossed
-        ``threshold`` (degC) since the robot last heard it (read before ``view.update``)."""
+    # -- the steps of one control period -----------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Fire time (s)."""
+        return self.progress.t
+
+    @property
+    def timing(self) -> dict:
+        """Wall seconds per part of the loop."""
+        return self.timer.seconds
+
+    @property
+    def done(self) -> bool:
+        return self.end_reason is not None
+
+    def sense(self) -> np.ndarray:
+        """Read the base temperature (and the ring when due); update the running figures. -> xy (m)."""
+        run, p = self.cfg.run, self.progress
+        x, y, yaw = self.world.pose()
+        xy = np.array([x, y])
+        with self.timer("fire"):
+            self.base_temp = self.fire.point(x, y, p.t)
+            p.ring = None
+            if run.onboard_sensing and p.t >= p.next_ring:
+                ring_xy = self.world.ring_positions()
+                p.ring = (ring_xy, self.fire.sample(ring_xy, p.t, clamp=True))
+                p.next_ring = p.t + run.onboard_period
+        p.path_len += float(np.hypot(*(xy - self._prev_xy)))
+        self._prev_xy = xy
+        p.max_temp = max(p.max_temp, self.base_temp)
+        if self.base_temp >= run.safety_threshold:
+            p.above_s += self.dt
+        p.min_goal_dist = min(p.min_goal_dist, float(np.hypot(*(self.goal - xy))))
+        self._trajectory.append((p.t, x, y, yaw, self.base_temp))
+        return xy
+
+    def check_end(self, xy) -> bool:
+        """Whether the episode is over at ``xy`` (m) now; sets ``end_reason``."""
+        run, p = self.cfg.run, self.progress
+        dist = float(np.hypot(*(self.goal - xy)))
+        if dist <= run.goal_tolerance:
+            self.end_reason = "reached_goal"
+        elif p.t >= run.end_time:
+            self.end_reason = "end_of_fire"
+        elif dist < p.best_dist - PROGRESS_M:
+            p.best_dist, p.best_t = dist, p.t
+        elif p.t - p.best_t > run.stall_timeout:
+            no_path = self.plan is not None and not self.plan.found
+            self.end_reason = "no_path_timeout" if no_path else "stall_timeout"
+        return self.done
+
+    def receive(self) -> None:
+        """Advance the network to now; processed deliveries become the view's readings."""
+        if self.network is None:
+            return
+        p = self.progress
+        with self.timer("network"):
+            self.inbox.put(self.network.advance(p.t, self.world.mote_position()))
+            usable = self.inbox.ready(p.t)
+            if usable and not p.urgent:
+                p.urgent = self._news(usable)
+            queries = self.network.queries
+            if usable or len(queries) != p.n_queries:
+                self.view.update(usable, p.t, queries=queries[p.n_queries:])
+                p.n_queries = len(queries)
+
+    def replan_if_due(self, xy) -> None:
+        """Feed the ring reading to the planner; replan from ``xy`` (m) when due."""
+        run, p = self.cfg.run, self.progress
+        with self.timer("planning"):
+            if p.ring is not None:
+                ring_xy, ring_temps = p.ring
+                self.planner.add_onboard(ring_xy, ring_temps, p.t)
+                ring_hot = bool(ring_temps.max() >= run.safety_threshold)
+                p.urgent |= ring_hot and not p.ring_was_hot  # the ring has just met danger
+                p.ring_was_hot = ring_hot
+            since = p.t - p.last_replan
+            if since >= run.replan_period or self.plan is None or p.urgent and since >= run.replan_period / 4:
+                self.replan(xy)
+
+    def replan(self, xy) -> None:
+        """Plan from ``xy`` (m) now with everything known; the tracker takes a found path."""
+        run, p = self.cfg.run, self.progress
+        p.urgent = False
+        if self.view is not None:  # statuses age (quiet -> missing) even without new messages
+            self.planner.update_motes(*self.view.arrays(p.t))
+        plan = self.planner.plan(xy)
+        p.replans += 1
+        p.last_replan = p.t
+        if plan.found and plan.max_temperature >= run.hold_above:
+            plan = dataclasses.replace(plan, found=False, reason="every route too hot")
+        self.plan = plan
+        if plan.found:
+            self.path = plan.path
+            self.tracker.set_path(self.path)
+        else:
+            p.no_path += 1
+
+    def control(self) -> None:
+        """Wheel speeds from the tracker along the current path (zero while there is none)."""
+        with self.timer("control"):
+            if self.plan is not None and self.plan.found:
+                v, w = self.tracker.command(self.world.pose(), self.dt)
+            else:
+                v, w = 0.0, 0.0  # hold position and retry at the next replan
+            self.world.set_wheel_speeds(*self.tracker.wheel_speeds(v, w))
+
+    def step_physics(self) -> None:
+        """Advance MuJoCo one control period; an unstable simulation ends the episode."""
+        p = self.progress
+        try:
+            with self.timer("physics"):
+                self.world.step(self.n_sub)
+        except PhysicsInstability as exc:
+            self.end_reason, self.error = "physics_instability", str(exc)
+            return
+        p.contacts += self.world.obstacle_contacts() > 0
+        p.t = self.cfg.run.start_time + self.world.time
+
+    def step(self, video=None) -> bool:
+        """One control period; ``video`` (optional) gets ``capture(episode, t)`` before physics.
+        Returns whether the episode is over."""
+        if self.done:
+            return True
+        xy = self.sense()
+        if self.check_end(xy):
+            return True
+        self.receive()
+        self.replan_if_due(xy)
+        self.control()
+        if video is not None:
+            video.capture(self, self.t)
+        self.step_physics()
+        return self.done
+
+    def _news(self, deliveries) -> bool:
+        """Whether any delivery is news: a mote first heard, or one whose reading crossed the
+        safety threshold since the robot last heard it (read before ``view.update``)."""
+        threshold = self.cfg.run.safety_threshold
         known = self.view.temps
         for d in deliveries:
             before = known[d.mote_id]
@@ -111,173 +318,66 @@ class Episode:
                 return True
         return False
 
-    # -- the loop -------------------------------------------------------------------------
+    # -- the whole run --------------------------------------------------------------------
     def run(self, video=None, progress: bool = False) -> dict:
-        """Execute the episode; ``video`` is an optional recorder with ``capture(episode, t)``."""
-        cfg, run, world = self.cfg, self.cfg.run, self.world
+        """Execute the episode to its end; returns ``EpisodeResult.to_dict()``."""
+        run = self.cfg.run
         wall0 = time.perf_counter()
-        n_sub = max(1, int(round(run.control_dt / run.physics_dt)))
-        dt = n_sub * run.physics_dt
-        goal = np.asarray(self.env.goal, dtype=float)
-        st = _Stats()
-        queue: deque = deque()  # (usable_at, Delivery) in FIFO order
-        busy_until = run.start_time
-        last_replan = -math.inf
-        urgent = False  # news since the last replan: replan after a quarter period, not a whole one
-        was_hot = False  # the last ring reading met the safety threshold
-        next_ring = run.start_time
-        n_queries = 0  # queries the robot's mote has issued and the view knows of
-        best_dist, best_t = math.inf, run.start_time
-        traj = []
-        t = run.start_time
-        end_reason = "end_of_fire"
-        error = None
         bar = None
         if progress:
             from tqdm import tqdm
 
             bar = tqdm(total=int(run.end_time - run.start_time), unit="sim s", desc="episode (fire time left)",
                        leave=False, file=sys.stderr, mininterval=1.0)
-        prev_xy = np.asarray(world.pose()[:2])
-        while True:
-            x, y, yaw = world.pose()
-            xy = np.array([x, y])
-            tc = time.perf_counter()
-            base_temp = self.base_temp = self.fire.point(x, y, t)
-            read_ring = run.onboard_sensing and t >= next_ring
-            if read_ring:
-                ring = world.ring_positions()
-                ring_temps = self.fire.sample(ring, t, clamp=True)
-                next_ring = t + run.onboard_period
-            self.timing["fire"] += time.perf_counter() - tc
-            st.path_len += float(np.hypot(*(xy - prev_xy)))
-            prev_xy = xy
-            if st.max_temp < base_temp:
-                st.max_temp = base_temp
-            if base_temp >= run.safety_threshold:
-                st.above_s += dt
-            dist = float(np.hypot(*(goal - xy)))
-            st.min_goal_dist = min(st.min_goal_dist, dist)
-            traj.append((t, x, y, yaw, base_temp))
-            if dist <= run.goal_tolerance:
-                end_reason = "reached_goal"
-                break
-            if t >= run.end_time:
-                end_reason = "end_of_fire"
-                break
-            if dist < best_dist - 0.5:
-                best_dist, best_t = dist, t
-            elif t - best_t > run.stall_timeout:
-                end_reason = "no_path_timeout" if self.plan is not None and not self.plan.found else "stall_timeout"
-                break
-            # network: data arrive at the robot's mote, queue for the controller
-            if self.network is not None:
-                tn = time.perf_counter()
-                for d in self.network.advance(t, world.mote_position()):
-                    start = max(d.arrival_time, busy_until)
-                    busy_until = start + run.message_processing_time
-                    queue.append((busy_until, d))
-                    st.delivered += 1
-                usable = []
-                while queue and queue[0][0] <= t:
-                    usable.append(queue.popleft()[1])
-                if usable and not urgent:
-                    urgent = self._news(usable, run.safety_threshold)
-                if usable or len(self.network.queries) != n_queries:
-                    self.view.update(usable, t, queries=self.network.queries[n_queries:])
-                    n_queries = len(self.network.queries)
-                self.timing["network"] += time.perf_counter() - tn
-            tp = time.perf_counter()
-            if read_ring:
-                self.planner.add_onboard(ring, ring_temps, t)
-                ring_hot = bool(ring_temps.max() >= run.safety_threshold)
-                urgent |= ring_hot and not was_hot  # the ring has just met danger
-                was_hot = ring_hot
-            since = t - last_replan
-            if since >= run.replan_period or self.plan is None or urgent and since >= run.replan_period / 4:
-                urgent = False
-                if self.view is not None:  # statuses age (quiet -> missing) even without new messages
-                    self.planner.update_motes(*self.view.arrays(t))
-                self.plan = self.planner.plan(xy)
-                st.replans += 1
-                last_replan = t
-                if self.plan.found and self.plan.max_temperature >= run.hold_above:
-                    self.plan = dataclasses.replace(self.plan, found=False, reason="every route too hot")
-                if self.plan.found:
-                    self.path = self.plan.path
-                    self.tracker.set_path(self.path)
-                else:
-                    st.no_path += 1
-            self.timing["planning"] += time.perf_counter() - tp
-            tk = time.perf_counter()
-            if self.plan is not None and self.plan.found:
-                v, w = self.tracker.command((x, y, yaw), dt)
-            else:
-                v, w = 0.0, 0.0  # hold position and retry at the next replan
-            world.set_wheel_speeds(*self.tracker.wheel_speeds(v, w))
-            self.timing["control"] += time.perf_counter() - tk
-            if video is not None:
-                video.capture(self, t)
-            tphys = time.perf_counter()
-            try:
-                world.step(n_sub)
-            except PhysicsInstability as exc:
-                end_reason, error = "physics_instability", str(exc)
-                break
-            finally:
-                self.timing["physics"] += time.perf_counter() - tphys
-            st.contacts += world.obstacle_contacts() > 0
-            t = run.start_time + world.time
-            if bar is not None and int(t - run.start_time) > bar.n:
-                bar.update(int(t - run.start_time) - bar.n)
+        while not self.step(video):
+            if bar is not None and int(self.t - run.start_time) > bar.n:
+                bar.update(int(self.t - run.start_time) - bar.n)
         if bar is not None:
             bar.close()
         self.wall_time_s = time.perf_counter() - wall0  # kept out of the result: results are deterministic
-        st.busy_s = st.delivered * run.message_processing_time
-        self.trajectory = np.asarray(traj, dtype=float)
-        reached = end_reason == "reached_goal"
-        safe = st.max_temp < run.safety_threshold
-        counts = self.network.counts if self.network is not None else None
-        messages = _counts_dict(counts)
-        return {
-            "status": "ok" if error is None else "failed",
-            "error": error,
-            "reached": reached,
-            "safe": bool(safe),
-            "success": bool(reached and safe),
-            "end_reason": end_reason,
-            "travel_time_s": round(t - run.start_time, 6),
-            "path_length_m": round(st.path_len, 6),
-            "max_temperature_c": round(st.max_temp, 6),
-            "time_above_threshold_s": round(st.above_s, 6),
-            "messages_sent": int(messages.get("sent", 0)),
-            "messages": messages,
-            "messages_delivered": st.delivered,
-            "controller_busy_s": round(st.busy_s, 6),
-            "replans": st.replans,
-            "no_path_replans": st.no_path,
-            "no_path_reason": None if self.plan is None or self.plan.found else self.plan.reason,
-            "contacts": st.contacts,
-            "min_goal_distance_m": round(st.min_goal_dist, 6),
-            "config": cfg.to_dict(),
-        }
+        return self.result().to_dict()
 
+    @property
+    def trajectory(self) -> np.ndarray:
+        """(N, 5) rows of ``TRAJECTORY_COLUMNS``: fire time s, x m, y m, yaw rad, base degC."""
+        return np.asarray(self._trajectory, dtype=float).reshape(-1, len(TRAJECTORY_COLUMNS))
 
-def _counts_dict(counts) -> dict:
-    """Message counts as a plain dict (the network's counter, or zeros for on-board only)."""
-    if counts is None:
-        return {"sent": 0}
-    d = counts.to_dict() if hasattr(counts, "to_dict") else dataclasses.asdict(counts)
-    d = {k: int(v) for k, v in d.items() if isinstance(v, (int, np.integer))}
-    d.setdefault("sent", sum(v for k, v in d.items() if k in ("query", "data", "forward")))
-    return d
+    def result(self) -> EpisodeResult:
+        run, p = self.cfg.run, self.progress
+        reached = self.end_reason == "reached_goal"
+        safe = p.max_temp < run.safety_threshold
+        counts = self.network.counts.to_dict() if self.network is not None else {"sent": 0}
+        messages = {k: int(v) for k, v in counts.items() if isinstance(v, (int, np.integer))}
+        return EpisodeResult(
+            status="ok" if self.error is None else "failed",
+            error=self.error,
+            reached=reached,
+            safe=bool(safe),
+            success=bool(reached and safe),
+            end_reason=self.end_reason,
+            travel_time_s=round(p.t - run.start_time, 6),
+            path_length_m=round(p.path_len, 6),
+            max_temperature_c=round(p.max_temp, 6),
+            time_above_threshold_s=round(p.above_s, 6),
+            messages_sent=int(messages.get("sent", 0)),
+            messages=messages,
+            messages_delivered=self.inbox.received,
+            controller_busy_s=round(self.inbox.busy_s, 6),
+            replans=p.replans,
+            no_path_replans=p.no_path,
+            no_path_reason=None if self.plan is None or self.plan.found else self.plan.reason,
+            contacts=p.contacts,
+            min_goal_distance_m=round(p.min_goal_dist, 6),
+            config=self.cfg.to_dict(),
+        )
 
 
 def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = False, fire=None,
                 keep: dict | None = None) -> dict:
     """Run one episode; write result.json and trajectory.npz to ``out_dir`` if given.
 
-    ``keep``, if given, receives the finished ``Episode`` under ``"episode"`` (for pictures).
+    ``video``: a path for the run's MP4. ``keep``, if given, receives the finished ``Episode``
+    under ``"episode"`` (for pictures).
     """
     ep = Episode(cfg, fire=fire)
     if keep is not None:
@@ -294,14 +394,7 @@ def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = Fa
             recorder.close()
     if out_dir is not None:
         out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        write_atomic(out / "result.json", json.dumps(result, indent=2, sort_keys=True) + "\n")
-        names = ("t", "x", "y", "yaw", "temperature")
-        np.savez_compressed(out / "trajectory.npz", **{n: ep.trajectory[:, i] for i, n in enumerate(names)})
+        write_atomic(out / "result.json", dumps(result, indent=2) + "\n")
+        traj = ep.trajectory
+        np.savez_compressed(out / "trajectory.npz", **{n: traj[:, i] for i, n in enumerate(TRAJECTORY_COLUMNS)})
     return result
-
-
-def write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)

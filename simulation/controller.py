@@ -61,8 +61,8 @@ class TrackingGains:
     goal_tolerance: distance (m) to the path end at which the path counts as done.
     """
 
-    # Defaults are the committed tuning run (experiments/tuned_gains.toml, docs/tuning.md):
-    #   firenav tune --budget 120 --paths full --seed 0 --workers 1 --out experiments/tuned_gains.toml
+    # Defaults are the committed tuning run (experiments/tuning/tuned_gains.toml, docs/tuning.md):
+    #   firenav tune --budget 120 --paths full --seed 0 --workers 1 --out experiments/tuning/tuned_gains.toml
     # (differential evolution, 120 suite evaluations; mean score 0.375 -> 0.146 over 7 paths).
     # max_speed and goal_tolerance were held fixed. The short lookahead relies on the exact pose
     # the simulation gives; retune if pose noise is added.

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from simulation.files import write_atomic
+
 #: Salt mixed with the environment id so environment streams differ from every other stream.
 ENV_SEED_SALT = 0x5EED_F1E0
 
@@ -344,9 +346,7 @@ def save(env: Environment, path: str | Path) -> None:
         text = tomli_w.dumps(data)
     else:
         text = json.dumps(data, indent=2)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    write_atomic(path, text)
 
 
 def read_data(path: str | Path, kind: str | None = None) -> dict:

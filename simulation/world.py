@@ -194,6 +194,23 @@ class RobotWorld:
             if name.startswith(("wall_", "obstacle_")):
                 self._is_solid[g] = True
         self.reset()
+        #: Radius (m) of the robot's plan-view footprint about its base (the drive axle's centre):
+        #: the farthest corner of any of its geoms' bounding boxes, from the compiled model.
+        self.footprint_radius = self._footprint_radius()
+
+    def _footprint_radius(self) -> float:
+        m, d = self._m, self._d
+        base_pos = d.xpos[self._base]
+        base_rot = d.xmat[self._base].reshape(3, 3)
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+        radius = 0.0
+        for g in np.flatnonzero(self._is_robot):
+            centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+            corners = centre + signs * half  # in the geom's frame
+            world = d.geom_xpos[g] + corners @ d.geom_xmat[g].reshape(3, 3).T
+            local = (world - base_pos) @ base_rot  # in the base's frame
+            radius = max(radius, float(np.hypot(local[:, 0], local[:, 1]).max()))
+        return radius
 
     # ----------------------------------------------------------------- state
     @property

@@ -11,7 +11,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import Callable
@@ -20,6 +19,7 @@ import numpy as np
 
 from simulation.fire import model
 from simulation.fire.model import FireParams
+from simulation.files import atomic_path
 
 #: Bumped by hand for format changes; the model's source hash covers physics changes.
 FORMAT_VERSION = 1
@@ -204,13 +204,7 @@ class FireField:
     # ------------------------------------------------------------------ storage
     def save(self, path: str | Path) -> None:
         """Write a compressed .npz atomically (temporary file in the same folder, then rename)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-        try:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
+        with atomic_path(path) as tmp:
             # frames as modular uint16 differences from the previous frame: mostly zeros
             delta = np.diff(self.codes, axis=0, prepend=np.zeros((1,) + self.codes.shape[1:], np.uint16))
             arrays = dict(times=self.times, delta=delta, frame_max=self.codes.max(axis=(1, 2)),
@@ -218,15 +212,10 @@ class FireField:
                           geometry=np.array([*self.origin, self.cell, self.ambient_c, *self.bounds]),
                           meta=np.array(json.dumps(self.meta, sort_keys=True)))
             # an .npz as np.savez_compressed writes it, but at deflate level 1: 3x faster, ~30 % larger
-            with os.fdopen(fd, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+            with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
                 for name, arr in arrays.items():
                     with zf.open(name + ".npy", "w", force_zip64=True) as member:
                         np.lib.format.write_array(member, np.asanyarray(arr), allow_pickle=False)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
 
     @classmethod
     def load(cls, path: str | Path) -> "FireField":

@@ -1,0 +1,43 @@
+"""Benchmark: one full paper episode (no video) against MuJoCo alone stepping the same world.
+
+Both are measured side by side in this run: the episode's wall time, then the wall time of
+``RobotWorld.step`` for the same simulated duration with the wheels turning. The ratio is
+what the loop (fire sampling, network, planning, control) costs on top of the physics.
+"""
+from __future__ import annotations
+
+import time
+
+
+def run(quick: bool = False) -> dict:
+    from experiments.config import RunConfig
+    from experiments.episode import Episode
+    from simulation.fire.field import fire_for
+    from simulation.world import RobotWorld
+
+    cfg = RunConfig.default(env="0", strategy="border", query_range=50.0)
+    if quick:
+        cfg = cfg.replace("run", end_time=cfg.run.start_time + 60.0)
+    ep = Episode(cfg, fire=fire_for(cfg.run.environment(), cfg.fire, progress=False))
+    t0 = time.perf_counter()
+    result = ep.run()
+    episode_wall = time.perf_counter() - t0
+    sim_s = result["travel_time_s"]
+    world = RobotWorld(ep.env, timestep=cfg.run.physics_dt)
+    world.set_wheel_speeds(2.0, 2.1)
+    n = int(round(sim_s / cfg.run.physics_dt))
+    t0 = time.perf_counter()
+    world.step(n)
+    physics_wall = time.perf_counter() - t0
+    out = {
+        "episode_sim_s": sim_s,
+        "episode_wall_s": episode_wall,
+        "bare_physics_wall_s": physics_wall,
+        "episode_over_physics": episode_wall / physics_wall,
+        "episode_real_time_factor": sim_s / episode_wall,
+        "episode_end_reason": result["end_reason"],
+    }
+    for part, secs in ep.timing.items():
+        out[f"share_{part}"] = secs / episode_wall
+    return out
+

@@ -1,0 +1,110 @@
+"""``firenav sweep``: the paper's Figure 5 grid (or your own) on Dask, then its report."""
+from __future__ import annotations
+
+import sys
+
+from experiments.cli.common import add_config_options, build_config
+from simulation.files import writable_dir
+from experiments.config import STRATEGIES
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "sweep", help="run a grid of episodes on Dask (default: the paper's 340-run Figure 5 grid)",
+        description="Each finished run is appended to DIR/results.jsonl; --resume skips recorded runs. "
+                    "Then DIR/report.md and the Figure 5 PNGs are written.")
+    p.add_argument("--envs", metavar="IDS", help="environments, e.g. 0-9, 0,3,5-7 or real-robot-arena (default 0-9)")
+    p.add_argument("--roadmaps", type=int, metavar="N", help="roadmaps per environment, roadmap seeds 0..N-1 (default 2)")
+    p.add_argument("--strategies", metavar="LIST", help="comma list of onboard, spatiotemporal, border (default all)")
+    p.add_argument("--ranges", metavar="LIST", help="query ranges in m, e.g. 15,20,50,global (default the paper's)")
+    p.add_argument("--out", metavar="DIR", default="out/sweep", help="output folder (default out/sweep)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--resume", action="store_true", help="continue DIR's results file, skipping recorded runs")
+    p.add_argument("--preset", choices=("faults",), help="faults: the fault matrix of mote failures, loss and lies")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_config_options(p)
+    p.set_defaults(func=main)
+
+
+def jobs_from_args(args):
+    """The sweep's runs from the command line (checked before anything is started)."""
+    from experiments.study import grid
+
+    base = build_config(args)
+    kw = {
+        "envs": parse_envs(args.envs) if args.envs else None,
+        "roadmaps": args.roadmaps,
+        "strategies": parse_strategies(args.strategies) if args.strategies else None,
+        "ranges": parse_ranges(args.ranges) if args.ranges else None,
+    }
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers: must be >= 1, got {args.workers}")
+    if args.preset == "faults":
+        return grid.fault_grid(**kw, base=base)
+    defaults = {"envs": grid.PAPER_ENVS, "roadmaps": grid.PAPER_ROADMAPS, "strategies": STRATEGIES,
+                "ranges": grid.PAPER_RANGES}
+    return grid.grid(**{k: v if v is not None else defaults[k] for k, v in kw.items()}, base=base)
+
+
+def main(args) -> int:
+    from experiments.study import report, runner
+
+    jobs = jobs_from_args(args)
+    out = writable_dir(args.out)
+    s = runner.run_sweep(jobs, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                        progress=not args.no_progress)
+    print(f"sweep: {s.total} runs in the grid, {s.skipped} already recorded, {s.done} run now "
+          f"({s.failed} failed) in {s.wall_s:.0f} s -> {s.results}", file=sys.stderr)
+    written = report.write_report(out)
+    print(f"sweep: report written: {', '.join(str(p) for p in written)}", file=sys.stderr)
+    return 0
+
+
+def parse_envs(text: str) -> list[str]:
+    """``"0-9"``, ``"0,3,5-7"`` or names (``"real-robot-arena"``) -> environment ids, in order."""
+    from simulation.environment import by_name
+
+    out: list[str] = []
+    for part in str(text).split(","):
+        part = part.strip()
+        if not part:
+            raise ValueError(f"--envs {text!r}: empty item")
+        lo, dash, hi = part.partition("-")
+        if dash and lo.strip().isdigit() and hi.strip().isdigit():
+            a, b = int(lo), int(hi)
+            if a > b:
+                raise ValueError(f"--envs {text!r}: range {part} is empty")
+            ids = [str(i) for i in range(a, b + 1)]
+        else:
+            ids = [part]
+        for i in ids:
+            try:
+                by_name(i)
+            except (ValueError, KeyError) as exc:
+                raise ValueError(f"--envs {text!r}: {exc}") from None
+            if i not in out:
+                out.append(i)
+    return out
+
+
+def parse_ranges(text: str) -> list[float]:
+    """``"15,20,global"`` -> query ranges in m (``inf`` for global)."""
+    from experiments.config import parse_value
+
+    out = []
+    for part in str(text).split(","):
+        v = parse_value(part.strip())
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+            raise ValueError(f"--ranges {text!r}: {part.strip()!r} is not a range in m > 0 or 'global'")
+        out.append(float(v))
+    return out
+
+
+def parse_strategies(text: str) -> list[str]:
+    out = [s.strip() for s in str(text).split(",")]
+    for s in out:
+        if s not in STRATEGIES:
+            raise ValueError(f"--strategies {text!r}: {s!r} is not one of {', '.join(STRATEGIES)}")
+    return out

@@ -1,0 +1,55 @@
+"""The Figure 5 panels as PNGs (matplotlib, Agg): per query range the spatiotemporal (dark) and
+border-response (light) bars side by side, on-board only as its own bar, error bars = the spread
+column of the table."""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+from experiments.study.tables import LABEL, METRIC
+from simulation.files import atomic_path
+
+COLOR = {"onboard": "#7f7f7f", "spatiotemporal": "#1f3b73", "border": "#8fb3e8"}
+FIGURES = {"travel_time": "fig5a_travel_time.png", "success": "fig5b_success_rate.png", "messages": "fig5c_messages.png"}
+
+
+def plot(table: list[dict], metric: str, path: Path) -> None:
+    """One Figure-5 panel as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cats = []
+    for t in table:
+        if t["range"] not in cats:
+            cats.append(t["range"])
+    fig, ax = plt.subplots(figsize=(8, 4.2), dpi=110)
+    width = 0.38
+    seen = set()
+    for i, cat in enumerate(cats):
+        for t in (x for x in table if x["range"] == cat):
+            if t["strategy"] == "onboard":
+                x = i
+            else:
+                x = i + (-width / 2 if t["strategy"] == "spatiotemporal" else width / 2)
+            if t["mean"] is None:
+                continue
+            label = None if t["strategy"] in seen else LABEL[t["strategy"]]
+            seen.add(t["strategy"])
+            ax.bar(x, t["mean"], width, yerr=t["spread"], color=COLOR[t["strategy"]], label=label,
+                   capsize=3, edgecolor="black", linewidth=0.5)
+    ax.set_xticks(range(len(cats)), ["on-board" if c == "onboard" else c for c in cats])
+    ax.set_xlabel("query range (m)")
+    ax.set_ylabel(METRIC[metric][0])
+    if metric == "success":
+        ax.set_ylim(0, 1.05)
+    if seen:
+        ax.legend(frameon=False)
+    ax.set_title({"travel_time": "(a) travel time", "success": "(b) success rate", "messages": "(c) messages sent"}[metric])
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+
+

@@ -1,0 +1,109 @@
+"""Figure 5 of the paper and ``report.md``, from the rows of a results file (nothing is run).
+
+Figures: ``experiments.study.figures``; tables: ``experiments.study.tables``; the statements and
+their verdicts: ``experiments.study.claims``.
+
+``report.md``: the table behind each figure (mean, n, spread), then each statement of SPEC
+section 6 with what these runs measured, a verdict computed from the data (agrees / partly /
+disagrees / not measured) and the likely reason, also read off the data. Rows of the fault
+preset (``tags.fault``) get their own table instead: fault, runs, completed, success, messages.
+
+Statistics: travel time is over runs that reached the goal (s); success rate over completed
+runs, spread = binomial standard error; messages = messages sent in the network per run, spread
+= standard deviation. Tests of "significant" use alpha = 0.05 (Welch t, Fisher exact,
+Spearman). Failed runs (software errors) are counted but enter no mean.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from experiments.study.claims import _mean, statements
+from experiments.study.figures import FIGURES, plot
+from experiments.study.tables import fmt, table_markdown, tables
+from simulation.files import write_atomic
+
+
+# ---------------------------------------------------------------- faults
+
+def fault_table(rows: list[dict]) -> list[dict]:
+    """One line per fault: runs, completed (no software failure), success rate, mean messages."""
+    from experiments.study.grid import FAULTS
+
+    order = {name: i for i, (name, _, _) in enumerate(FAULTS)}
+    by: dict[str, list[dict]] = {}
+    for r in rows:
+        if r["tags"].get("fault"):
+            by.setdefault(r["tags"]["fault"], []).append(r)
+    out = []
+    for name in sorted(by, key=lambda n: (order.get(n, len(order)), n)):
+        rs = by[name]
+        ok = [r["result"] for r in rs if r["status"] == "ok"]
+        reasons: dict[str, int] = {}
+        for r in rs:
+            why = r["result"].get("end_reason", "?") if r["status"] == "ok" else f"failed: {r['error']['type']}"
+            reasons[why] = reasons.get(why, 0) + 1
+        out.append({"fault": name, "runs": len(rs), "completed": len(ok),
+                    "success_rate": _mean([1.0 if x.get("success") else 0.0 for x in ok]),
+                    "messages": _mean([float(x.get("messages_sent", 0)) for x in ok]),
+                    "end_reasons": ", ".join(f"{k} {v}" for k, v in sorted(reasons.items()))})
+    return out
+
+
+def fault_markdown(table: list[dict]) -> str:
+    lines = ["| fault | runs | completed | success rate | messages | end reasons |", "|---|---|---|---|---|---|"]
+    for t in table:
+        lines.append(f"| {t['fault']} | {t['runs']} | {t['completed']} | {fmt(t['success_rate'], 2)} | "
+                     f"{fmt(t['messages'], 0)} | {t['end_reasons']} |")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- the report
+
+def render(rows: list[dict], source: str = "results.jsonl") -> tuple[str, dict[str, list[dict]]]:
+    """``report.md`` text and the Figure 5 tables, from rows (sorted by key for determinism)."""
+    rows = sorted(rows, key=lambda r: r["key"])
+    plain = [r for r in rows if not r["tags"].get("fault")]
+    faulty = [r for r in rows if r["tags"].get("fault")]
+    failed = sum(r["status"] != "ok" for r in rows)
+    out = ["# firenav sweep report", "",
+           f"{len(rows)} runs from `{source}`, {failed} failed (software errors; counted, not averaged).", ""]
+    tabs = tables(plain) if plain else {}
+    if plain:
+        envs = sorted({r["tags"]["env"] for r in plain}, key=lambda e: (not e.isdigit(), int(e) if e.isdigit() else 0, e))
+        out += [f"Environments: {', '.join(envs)}; roadmaps per environment: "
+                f"{len({r['tags']['roadmap'] for r in plain})}.", "",
+                "Travel time is over runs that reached the goal; success = reached the goal with the base "
+                "always below 70 degC; spread: std for times and messages, binomial standard error for rates.", ""]
+        for metric, heading in (("travel_time", "Figure 5a: travel time"), ("success", "Figure 5b: success rate"),
+                                ("messages", "Figure 5c: messages sent")):
+            out += [f"## {heading}", "", f"![{heading}]({FIGURES[metric]})", "", table_markdown(tabs[metric], metric), ""]
+        out += ["## The paper's statements (SPEC section 6) against these runs", "",
+                "Verdicts are computed from the rows above (alpha = 0.05); nothing was tuned to agree.", ""]
+        for s in statements(plain):
+            out += [f"### {s['statement']}", "", f"- measured: {s['measured']}", f"- verdict: **{s['verdict']}**",
+                    f"- likely reason: {s['reason']}", ""]
+    if faulty:
+        out += ["## Fault matrix (`--preset faults`)", "", fault_markdown(fault_table(faulty)), ""]
+    errors = [r for r in rows if r["status"] != "ok"]
+    if errors:
+        out += ["## Failed runs", "", "| key | error |", "|---|---|"]
+        out += [f"| {r['key']} | {r['error']['type']}: {r['error']['message'][:160].replace('|', '/')} |" for r in errors]
+        out.append("")
+    return "\n".join(out), tabs
+
+
+def write_report(out_dir: str | Path, rows: list[dict] | None = None) -> list[Path]:
+    """Write the figures and ``report.md`` into ``out_dir`` from ``rows`` (default: its results file)."""
+    from experiments.study.results import RESULTS_NAME, load_rows
+
+    out = Path(out_dir)
+    rows = load_rows(out / RESULTS_NAME) if rows is None else rows
+    text, tabs = render(rows)
+    written = []
+    for metric, table in tabs.items():
+        if table:
+            plot(table, metric, out / FIGURES[metric])
+            written.append(out / FIGURES[metric])
+    write_atomic(out / "report.md", text)
+    written.append(out / "report.md")
+    return written

@@ -1,0 +1,30 @@
+"""Fixtures shared across the test tree: the repository root, the small arena and its fire."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    """The checkout's top folder (where ``pyproject.toml`` is)."""
+    return REPO_ROOT
+
+
+@pytest.fixture(scope="session")
+def arena_env():
+    """The paper's real-robot arena (2 m x 3 m, static danger square): the small, fast set-up."""
+    from simulation.environment import by_name
+
+    return by_name("real-robot-arena")
+
+
+@pytest.fixture(scope="session")
+def arena_fire(arena_env):
+    """The arena's (static) fire field, computed once per test session."""
+    from simulation.fire.field import fire_for
+
+    return fire_for(arena_env, progress=False)

@@ -11,14 +11,17 @@ Figures: frames per second (best round) of each, views per second of the overlay
 views per frame; the target is 15+ per view), and the per-view cost of the overlay frame and of
 the bare arena relative to the bare robot scene (median of the paired rounds). All without
 multisampling, as the videos render (on Mesa llvmpipe 4x MSAA costs up to 4x).
+Then the same overlay frames, one per second of fire time as in a run's video, are encoded as
+H.264 and as mp4v: wall and CPU time (the encoder process included) per frame, KiB per frame.
 Run: ``python -m experiments.bench_render [--quick]``.
 """
 from __future__ import annotations
 
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
-import tempfile
 
 import numpy as np
 
@@ -30,6 +33,22 @@ def _fps(fn, n: int) -> float:
     for _ in range(n):
         fn()
     return n / (time.perf_counter() - t)
+
+
+def _encode(frames, path: Path, codec: str) -> dict[str, float]:
+    """Encode ``frames`` with ``codec``: wall ms, CPU ms (encoder process included) and KiB per frame."""
+    from simulation.render import VideoWriter
+
+    h, w = frames[0].shape[:2]
+    c0, t0 = os.times(), time.perf_counter()
+    with VideoWriter(path, 15, (w, h), codec=codec) as writer:
+        for f in frames:
+            writer.write(f)
+    wall, c1 = time.perf_counter() - t0, os.times()
+    cpu = sum(c1[:4]) - sum(c0[:4])  # user, system, children's user, children's system
+    n = len(frames)
+    return {f"{codec}_wall_ms_per_frame": 1e3 * wall / n, f"{codec}_cpu_ms_per_frame": 1e3 * cpu / n,
+            f"{codec}_kib_per_frame": path.stat().st_size / 1024 / n}
 
 
 def run(quick: bool = False) -> dict[str, float | str]:
@@ -67,6 +86,13 @@ def run(quick: bool = False) -> dict[str, float | str]:
             for _ in range(rounds):
                 for k, fn in jobs.items():
                     rates[k].append(_fps(fn, n))
+            frames = []
+            for k in range(1, (10 if quick else 40) + 1):  # a frame per fire second, as the videos
+                ep.network.advance(t + k, ep.world.mote_position())
+                frames.append(rec.render_frame(ep, t + k))
+            encoding = {}
+            for codec in ("h264", "mp4v"):
+                encoding |= _encode(frames, Path(tmp) / f"{codec}.mp4", codec)
         finally:
             rec.writer.abort()
             rec.renderer.close()
@@ -81,7 +107,8 @@ def run(quick: bool = False) -> dict[str, float | str]:
         "overlay_views_per_s": float(per_view.max()),
         "arena_vs_bare_cost": float(np.median(np.divide(rates["bare"], rates["arena"]))),
         "overlay_view_vs_bare_cost": float(np.median(np.divide(rates["bare"], per_view))),
-        "size": f"{SIZE[0]}x{SIZE[1]} per view, {views} views per overlay frame",
+        **encoding,
+        "size": f"{SIZE[0]}x{SIZE[1]} per view, {views} views per overlay frame; {len(frames)} frames encoded",
     }
 
 

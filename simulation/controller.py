@@ -26,6 +26,7 @@ import bisect
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -253,12 +254,14 @@ class PathTracker:
         self._wheels = np.zeros(2)
 
 
-def drive_path(world, tracker: PathTracker, path, control_dt: float = 0.05, max_time: float | None = None) -> dict:
+def drive_path(world, tracker: PathTracker, path, control_dt: float = 0.05, max_time: float | None = None,
+               on_step: Callable[[float], None] | None = None) -> dict:
     """Drive ``world`` (a RobotWorld) along ``path`` with ``tracker`` at a fixed control rate.
 
     Physics runs at ``world.timestep``; control_dt (s) must be a whole number of steps.
     max_time (s): default 3 x path length / max_speed + 10 s. Stops when the tracker is done and
-    the robot has come to rest, or at max_time.
+    the robot has come to rest, or at max_time. ``on_step(t)``, if given, is called with the
+    elapsed time t (s) before the first physics step and after every one (e.g. to film the drive).
 
     Returns a dict: t, x, y, yaw (arrays at the control rate), arrived (bool), time (s, when the
     tracker reached the end, else elapsed), length (m), max_cte, rms_cte (m, cross-track error
@@ -271,6 +274,8 @@ def drive_path(world, tracker: PathTracker, path, control_dt: float = 0.05, max_
     if max_time is None:
         max_time = 3.0 * tracker.length / tracker.gains.max_speed + 10.0
     t0 = world.time
+    if on_step is not None:
+        on_step(0.0)
     ts, xs, ys, yaws, ctes = [], [], [], [], []
     contact_steps, arrived_at, tipped = 0, None, False
     while world.time - t0 < max_time:
@@ -287,7 +292,12 @@ def drive_path(world, tracker: PathTracker, path, control_dt: float = 0.05, max_
             if abs(world.velocity()[0]) < 0.01 and abs(world.velocity()[1]) < 0.05:
                 break
         world.set_wheel_speeds(*tracker.wheel_speeds(v, omega))
-        world.step(n_sub)
+        if on_step is None:
+            world.step(n_sub)
+        else:
+            for _ in range(n_sub):  # the same motion: n single steps are one n-step call
+                world.step()
+                on_step(world.time - t0)
         contact_steps += world.obstacle_contacts() > 0
         if world.tipped():
             tipped = True

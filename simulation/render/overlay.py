@@ -4,9 +4,10 @@ Three kinds of drawing, each where it looks right and costs least:
 
 * in the 3-D scene (MuJoCo user geoms appended to an ``MjvScene`` after ``mjv_updateScene``):
   the planned path, motes, the query tree, the sensor ring - correctly occluded and lit;
-* on the floor (an RGBA picture in world coordinates that ``simulation.render`` projects into
-  each view): the fire's temperature field with its 70 degC contour and the faint roadmap;
-* on the image (OpenCV text): captions.
+* on the floor (an RGBA picture in world coordinates that ``SceneRenderer`` projects into each
+  view): the fire's temperature field with the contour of a given safety threshold, and the
+  faint roadmap;
+* on the image (OpenCV text): captions and the legend.
 
 Units: m, degC; colours are RGBA floats in [0, 1] for geoms and uint8 RGB(A) for pictures.
 """
@@ -15,31 +16,58 @@ from __future__ import annotations
 import math
 
 import cv2
-import mujoco
 import numpy as np
 
-DANGER_C = 70.0  # the SPEC's danger threshold (degC), drawn as the contour
+from simulation.render.gl import mujoco
+
 #: Temperature (degC) -> colour anchors of the fire colour map (dark red, orange, yellow, white).
 FIRE_ANCHORS_C = (20.0, 45.0, 70.0, 150.0, 300.0, 600.0)
 FIRE_ANCHORS_RGB = ((90, 0, 0), (170, 20, 0), (235, 80, 0), (255, 150, 0), (255, 225, 50), (255, 255, 220))
-#: Below this temperature (degC) the floor shows through; the fire is opaque to FIRE_ALPHA at 70 degC.
+#: Below this temperature (degC) the floor shows through; the fire is FIRE_ALPHA opaque from the threshold on.
 FIRE_VISIBLE_C = 30.0
 FIRE_ALPHA = 0.8
 CONTOUR_RGB = (0, 255, 255)
 
-#: Mote colours (RGBA) by ``network.simulator`` state: OUTSIDE, ANSWERING, BORDER, QUIET, DEAD.
+#: The sensor network's mote states: the values ``SensorNetwork.mote_states(t)`` returns (the
+#: constants OUTSIDE ... DEAD of ``network.simulator``) and of ``parents()``, ROOT_PARENT (the
+#: robot's mote) and NO_PARENT. simulation/ does not import network/; a test checks they agree.
+MOTE_STATES = {"outside": 0, "answering": 1, "border": 2, "quiet": 3, "dead": 4}
+ROOT_PARENT, NO_PARENT = -2, -1
+#: Mote colours (RGBA) by state, and the legend's label of each state in the order shown.
 MOTE_RGBA = {
-    0: (0.75, 0.75, 0.80, 1.0),  # outside the query: pale grey
-    1: (0.10, 0.85, 0.20, 1.0),  # answering (spatiotemporal): green
-    2: (1.00, 0.85, 0.00, 1.0),  # border (flag on, forwarded): yellow
-    3: (0.20, 0.45, 1.00, 1.0),  # quiet (flag off, not forwarded): blue
-    4: (0.05, 0.05, 0.05, 1.0),  # dead: black
+    "outside": (0.75, 0.75, 0.80, 1.0),  # outside the query: pale grey
+    "answering": (0.10, 0.85, 0.20, 1.0),  # answering (spatiotemporal): green
+    "border": (1.00, 0.85, 0.00, 1.0),  # border (flag on, forwarded): yellow
+    "quiet": (0.20, 0.45, 1.00, 1.0),  # quiet (flag off, not forwarded): blue
+    "dead": (0.05, 0.05, 0.05, 1.0),  # dead: black
 }
-MOTE_LEGEND = ((1, "answering"), (2, "border"), (3, "silent"), (4, "dead"), (0, "outside"))
-ONBOARD_MOTE_RGBA = (0.75, 0.75, 0.80, 1.0)
+MOTE_LEGEND = (("answering", "answering"), ("border", "border"), ("quiet", "silent"), ("dead", "dead"),
+               ("outside", "outside"))
+ONBOARD_MOTE_RGBA = (0.75, 0.75, 0.80, 1.0)  # motes of a run without a network
 TREE_RGBA = (0.35, 0.9, 1.0, 0.9)
 PATH_RGBA = (0.1, 1.0, 0.3, 1.0)
 ROADMAP_RGBA = (255, 255, 255, 70)  # uint8, on the floor picture
+
+
+def mote_rgba(states: np.ndarray) -> np.ndarray:
+    """(M, 4) float RGBA of mote states (values of ``MOTE_STATES``)."""
+    table = np.zeros((max(MOTE_STATES.values()) + 1, 4))
+    for name, value in MOTE_STATES.items():
+        table[value] = MOTE_RGBA[name]
+    return table[np.asarray(states, dtype=np.int64)]
+
+
+def legend_items(seen_states) -> list[tuple[tuple[int, int, int], str]]:
+    """Legend rows [(uint8 RGB, label)] of the mote states among ``seen_states`` (values)."""
+    seen = {int(s) for s in seen_states}
+    return [(tuple(int(255 * c) for c in MOTE_RGBA[name][:3]), label) for name, label in MOTE_LEGEND
+            if MOTE_STATES[name] in seen]
+
+
+def marker_scale(bounds) -> float:
+    """A length (m) for markers that stay visible in the overview of an arena of ``bounds``."""
+    return max(bounds[2] - bounds[0], bounds[3] - bounds[1])
+
 
 _LUT = None
 
@@ -79,6 +107,7 @@ class FloorPicture:
         self.res = max(x1 - x0, y1 - y0) / max_pixels  # m per pixel
         self.shape = (max(1, int(math.ceil((y1 - y0) / self.res))), max(1, int(math.ceil((x1 - x0) / self.res))))
         self.base = np.zeros((*self.shape, 4), np.uint8)
+        self._pm_src = self._pm_cache = None
 
     def to_pixels(self, xy) -> np.ndarray:
         """World (N, 2) m -> picture (N, 2) pixel coordinates (column, row), float."""
@@ -100,10 +129,12 @@ class FloorPicture:
             cv2.circle(self.base, tuple(int(v) for v in c), r * 16, tuple(int(v) for v in rgba[:3]) + (140,), -1,
                        cv2.LINE_AA, shift=4)
 
-    def with_fire(self, fire, t: float) -> np.ndarray:
-        """The picture at fire time t (s), premultiplied RGBA uint8: fire colours (opaque to
-        ``FIRE_ALPHA`` from 70 degC, clear below ``FIRE_VISIBLE_C``) over the base layer, and the
-        70 degC contour."""
+    def with_fire(self, fire, t: float, threshold_c: float) -> np.ndarray:
+        """The picture at fire time t (s), premultiplied RGBA uint8: fire colours (clear below
+        ``FIRE_VISIBLE_C``, ``FIRE_ALPHA`` opaque from ``threshold_c`` degC on) over the base
+        layer, and the ``threshold_c`` contour in ``CONTOUR_RGB``."""
+        if not threshold_c > FIRE_VISIBLE_C:
+            raise ValueError(f"contour threshold {threshold_c} degC must be above {FIRE_VISIBLE_C} degC")
         temps = fire.frame(t).astype(np.float32)
         fx0, fy0 = fire.origin
         s = fire.cell / self.res  # fire grid -> picture: cell centres at origin + (k + 0.5) cell
@@ -113,13 +144,13 @@ class FloorPicture:
                            borderMode=cv2.BORDER_REPLICATE)
         idx = cv2.convertScaleAbs(cv2.max(T, 20.0), alpha=1.0 / 2.4, beta=-20.0 / 2.4)
         rgb = cv2.LUT(cv2.merge([idx, idx, idx]), fire_lut256())
-        k = FIRE_ALPHA * 255.0 / (DANGER_C - FIRE_VISIBLE_C)
+        k = FIRE_ALPHA * 255.0 / (threshold_c - FIRE_VISIBLE_C)
         a = cv2.min(cv2.convertScaleAbs(cv2.max(T, FIRE_VISIBLE_C), alpha=k, beta=-FIRE_VISIBLE_C * k),
                     int(FIRE_ALPHA * 255))
         a3 = cv2.merge([a, a, a])
         pm = cv2.add(cv2.multiply(rgb, a3, scale=1.0 / 255), cv2.multiply(self._base_pm, 255 - a3, scale=1.0 / 255))
         alpha = cv2.add(a, cv2.multiply(self.base[..., 3], 255 - a, scale=1.0 / 255))
-        hot = (T >= DANGER_C).astype(np.uint8)
+        hot = (T >= threshold_c).astype(np.uint8)
         edge = cv2.morphologyEx(hot, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)) > 0
         out = cv2.merge([pm, alpha])
         out[edge] = (*CONTOUR_RGB, 255)
@@ -128,7 +159,7 @@ class FloorPicture:
     @property
     def _base_pm(self) -> np.ndarray:
         """The base layer's colour premultiplied by its alpha (uint8 RGB), cached."""
-        if getattr(self, "_pm_cache", None) is None or self._pm_src is not self.base:
+        if self._pm_src is not self.base:
             a = self.base[..., 3]
             self._pm_cache = cv2.multiply(self.base[..., :3], cv2.merge([a, a, a]), scale=1.0 / 255)
             self._pm_src = self.base
@@ -136,7 +167,7 @@ class FloorPicture:
 
 
 # ------------------------------------------------------------------------- scene geoms
-def _next_geom(scene: mujoco.MjvScene):
+def _next_geom(scene):
     if scene.ngeom >= scene.maxgeom:
         return None
     g = scene.geoms[scene.ngeom]

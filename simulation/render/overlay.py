@@ -193,9 +193,9 @@ def add_disc(scene, pos, radius: float, height: float, rgba) -> None:
                         np.asarray(pos, float), np.eye(3).ravel(), np.asarray(rgba, np.float32))
 
 
-def add_segments(scene, p0, p1, rgba, width: float, kind: str = "line") -> None:
-    """Segments p0[k] -> p1[k] ((N, 3) m): ``line`` (width in pixels) or ``capsule`` (radius m)."""
-    geom = {"line": mujoco.mjtGeom.mjGEOM_LINE, "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE}[kind]
+def add_segments(scene, p0, p1, rgba, width: float) -> None:
+    """Lines p0[k] -> p1[k] ((N, 3) m), ``width`` pixels wide."""
+    geom = mujoco.mjtGeom.mjGEOM_LINE
     p0 = np.asarray(p0, float).reshape(-1, 3)
     p1 = np.asarray(p1, float).reshape(-1, 3)
     rgba = np.asarray(rgba, np.float32)
@@ -208,13 +208,13 @@ def add_segments(scene, p0, p1, rgba, width: float, kind: str = "line") -> None:
         mujoco.mjv_connector(g, geom, width, a, b)
 
 
-def add_polyline(scene, xy, z: float, rgba, width: float, kind: str = "line") -> None:
-    """A polyline over (K, 2) floor points (m) at height z (m)."""
+def add_polyline(scene, xy, z: float, rgba, width: float) -> None:
+    """A polyline over (K, 2) floor points (m) at height z (m), ``width`` pixels wide."""
     xy = np.asarray(xy, float).reshape(-1, 2)
     if len(xy) < 2:
         return
     p = np.column_stack([xy, np.full(len(xy), z)])
-    add_segments(scene, p[:-1], p[1:], rgba, width, kind)
+    add_segments(scene, p[:-1], p[1:], rgba, width)
 
 
 # ------------------------------------------------------------------------- captions

@@ -45,12 +45,11 @@ class SceneRenderer:
         if not views:
             raise ValueError("no views to render")
         total_w = len(views) * self.width
-        self._ctx, self.backend = open_gl_context(total_w, self.height)  # first: explains a missing mujoco
+        self._ctx, _ = open_gl_context(total_w, self.height)  # first: it explains a missing mujoco
         self._con = None
         try:
             self.model = model
             self.cameras = [self._camera(v) for v in views]
-            self.view_names = [v if isinstance(v, str) else f"view{k}" for k, v in enumerate(views)]
             g = model.vis.global_
             g.offwidth, g.offheight = max(g.offwidth, total_w), max(g.offheight, self.height)  # visual-only
             if samples is not None:  # multisampling of the off-screen buffer (visual-only model setting)

@@ -7,6 +7,7 @@ encoded size is even (``yuv420p`` needs it); 640 x 480 views are multiples of 16
 """
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -25,11 +26,7 @@ H264_PRESET = "veryfast"
 
 def h264_available() -> bool:
     """Whether imageio-ffmpeg (and so H.264 encoding) is installed."""
-    try:
-        import imageio_ffmpeg  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return importlib.util.find_spec("imageio_ffmpeg") is not None
 
 
 def even_size(size) -> tuple[int, int]:
@@ -73,17 +70,11 @@ class VideoWriter:
             raise ValueError("video codec h264 needs imageio-ffmpeg (pip install imageio-ffmpeg)")
         self.codec = codec
         self.frame_size = even_size(self.size)
-        folder = self.path.parent
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"{self.path}: cannot create the video's folder ({exc.strerror or exc})") from None
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise ValueError(f"{self.path}: the video's folder {folder} is not writable")
-        if self.path.is_dir() or (self.path.exists() and not os.access(self.path, os.W_OK)):
-            raise ValueError(f"{self.path}: cannot overwrite it with a video")
-        self._tmp = folder / f".{self.path.stem}.{os.getpid()}.part.mp4"
-        try:  # the encoder would only find out later
+        if self.path.is_dir():
+            raise ValueError(f"{self.path}: is a folder, not a video file")
+        self._tmp = self.path.parent / f".{self.path.stem}.{os.getpid()}.part.mp4"
+        try:  # the part file now: an encoder would only find out later
+            self.path.parent.mkdir(parents=True, exist_ok=True)
             self._tmp.open("wb").close()
         except OSError as exc:
             raise ValueError(f"{self.path}: cannot write a video there ({exc.strerror or exc})") from None

@@ -41,7 +41,10 @@ def test_fire_opacity_ramps_from_visible_to_threshold():
     extent = (0.0, 0.0, 10.0, 5.0)
     floor = overlay.FloorPicture(extent, max_pixels=400)
     alpha = floor.with_fire(gradient_fire(extent), 5.0, 100.0)[floor.shape[0] // 2, :, 3].astype(int)
-    col = lambda temp: int((temp - 20.0) / 10.0 / floor.res)  # noqa: E731 (column of a temperature)
+
+    def col(temp):  # the picture column at temperature temp (degC)
+        return int((temp - 20.0) / 10.0 / floor.res)
+
     assert alpha[col(25.0)] == 0  # below FIRE_VISIBLE_C the floor shows through
     assert 0 < alpha[col(65.0)] < alpha[col(90.0)] < int(overlay.FIRE_ALPHA * 255)
     assert alpha[col(110.0)] == int(overlay.FIRE_ALPHA * 255)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -61,13 +62,25 @@ def test_writer_codec_frames_and_no_half_file(tmp_path, codec, decoded):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new"]  # no part file left behind
 
 
-def test_writer_default_is_browser_playable_h264():
-    w = VideoWriter("/tmp/unused-firenav-default.mp4", 10, (64, 48))
+def test_writer_default_is_browser_playable_h264(tmp_path):
+    w = VideoWriter(tmp_path / "v.mp4", 10, (64, 48))
     try:
         assert w.codec == "h264"
     finally:
         w.abort()
-    assert not Path("/tmp/unused-firenav-default.mp4").exists()
+    assert not list(tmp_path.iterdir())
+
+
+def test_without_imageio_ffmpeg_the_default_falls_back_to_mp4v(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # as if not installed: its import fails
+    with VideoWriter(tmp_path / "v.mp4", 10, (64, 48)) as w:
+        w.write(ramp(0))
+    assert w.codec == "mp4v"
+    with pytest.raises(ValueError, match="imageio-ffmpeg"):
+        VideoWriter(tmp_path / "w.mp4", 10, (64, 48), codec="h264")
+    monkeypatch.undo()
+    assert read_video(tmp_path / "v.mp4")[1]["codec"] == "mpeg4"
+    assert [p.name for p in tmp_path.iterdir()] == ["v.mp4"]
 
 
 def test_h264_stream_is_yuv420p_with_odd_sizes_made_even(tmp_path):

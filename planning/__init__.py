@@ -1,14 +1,16 @@
 """Path planning: FCL collision checking, OMPL PRM roadmap, temperature-weighted Dijkstra.
 
 Public API: ``CollisionWorld`` (collision), ``Roadmap``/``RoadmapConfig`` (roadmap),
-``TemperaturePlanner``/``PlannerConfig``/``PlanResult`` (planner), ``plot_plan`` (plot), and the
+``TemperaturePlanner``/``PlannerConfig``/``PlanResult`` (planner), ``SpaceTimeOracle``/
+``OracleConfig`` (oracle: the space-time bound on the true fire), ``plot_plan`` (plot), and the
 mote statuses ``UNKNOWN``, ``KNOWN``, ``MISSING`` (danger). Knows nothing of MuJoCo or the radio.
 """
 from planning.collision import CollisionWorld
 from planning.danger import KNOWN, MISSING, UNKNOWN
+from planning.oracle import OracleConfig, SpaceTimeOracle
 from planning.planner import PlannerConfig, PlanResult, TemperaturePlanner
 from planning.plot import plot_plan
 from planning.roadmap import Roadmap, RoadmapConfig
 
 __all__ = ["CollisionWorld", "Roadmap", "RoadmapConfig", "TemperaturePlanner", "PlannerConfig",
-           "PlanResult", "plot_plan", "UNKNOWN", "KNOWN", "MISSING"]
+           "PlanResult", "SpaceTimeOracle", "OracleConfig", "plot_plan", "UNKNOWN", "KNOWN", "MISSING"]

@@ -65,7 +65,9 @@ class PlannerConfig:
 class PlanResult:
     """found; path (K, 2) m from the start point to the goal (empty if not found); cost (weight
     sum, inf if not found); max_temperature: estimated hottest point on the path (degC, nan if not
-    found); reason: "ok" or why there is no path."""
+    found); reason: "ok" or why there is no path; nodes: index of each waypoint in the planner's
+    graph; depart: fire time (s) at which to leave each waypoint, for timed plans (None for
+    untimed ones, as ``TemperaturePlanner`` returns)."""
 
     found: bool
     path: np.ndarray
@@ -73,6 +75,7 @@ class PlanResult:
     max_temperature: float
     reason: str
     nodes: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
+    depart: np.ndarray | None = field(default=None, repr=False)
 
 
 class TemperaturePlanner:

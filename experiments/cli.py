@@ -15,7 +15,7 @@ import importlib.util
 import sys
 
 #: Subcommands in the order ``firenav --help`` lists them.
-COMMANDS = ("demo", "run", "arena", "sweep", "report", "fire", "tune", "config", "bench")
+COMMANDS = ("demo", "run", "arena", "sweep", "report", "fire", "fds", "tune", "config", "bench")
 
 
 class _Parser(argparse.ArgumentParser):

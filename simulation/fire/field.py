@@ -309,8 +309,14 @@ def fire_for(env, params: FireParams = FireParams(), seed: int = 0, cache_dir: s
     """The fire of ``env``: loaded from the cache if a valid file is there, else computed and stored.
 
     Cache key: hash of env.to_dict(), params, seed and code version. A file that is corrupt,
-    truncated or belongs to another key is recomputed and replaced.
+    truncated or belongs to another key is recomputed and replaced. With ``params.source =
+    "fds:PATH"`` the field is FDS output imported from PATH instead (``simulation.fire.fds``),
+    read afresh on every call and not cached.
     """
+    if params.source:
+        from simulation.fire.fds import fire_from_source
+
+        return fire_from_source(env, params)
     path = cache_path(env, params, seed, cache_dir)
     key = cache_key(env, params, seed)
     if path.exists():

@@ -116,6 +116,9 @@ class FireParams:
     tc_tau: float = 5.0  # s, bead time constant (1 mm bead, rho c d / (6 h))
     ceiling_c: float = 1200.0  # degC, physical ceiling (no flame in open air is hotter)
     store_floor_k: float = 0.02  # K, once every reading is within this of ambient, frames stay ambient
+    # where the fire comes from: "" = this model; "fds:PATH" = FDS output (a folder or its
+    # _devc.csv), resampled onto this grid (cell) and frame times (frame_interval)
+    source: str = ""
 
     def __post_init__(self):
         positive = ("cell", "duration", "dt", "frame_interval", "heat_of_combustion", "bed_residence",
@@ -141,14 +144,21 @@ class FireParams:
             raise ValueError("fire.ceiling_c: must exceed ambient_c")
         if len(self.wind) != 2 or not all(math.isfinite(w) for w in self.wind):
             raise ValueError(f"fire.wind: expected (east, north) m/s, got {self.wind!r}")
+        if not isinstance(self.source, str) or (self.source and not (
+                self.source.startswith("fds:") and self.source[len("fds:"):].strip())):
+            raise ValueError(f"fire.source: expected '' (the built-in model) or 'fds:PATH', got {self.source!r}")
         for a, b in (("frame_interval", "dt"), ("duration", "frame_interval")):
             n = getattr(self, a) / getattr(self, b)
             if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
                 raise ValueError(f"fire.{a}: must be a whole multiple of fire.{b} ({getattr(self, b)} s)")
 
     def to_dict(self) -> dict:
+        """The parameters as a plain dict; ``source`` only when set, so the built-in model's
+        dict (and the cache key made from it) is what it was before ``source`` existed."""
         d = dataclasses.asdict(self)
         d["wind"] = list(self.wind)
+        if not d["source"]:
+            del d["source"]
         return d
 
 

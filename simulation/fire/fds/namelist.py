@@ -12,6 +12,7 @@ integers stay ints: cast coordinates with ``float``).
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -137,7 +138,7 @@ def floats(value, n: int, where: str) -> tuple[float, ...]:
         out = tuple(float(v) for v in vals)
     except (TypeError, ValueError):
         out = ()
-    if len(out) != n or any(v != v or v in (float("inf"), float("-inf")) for v in out):
+    if len(out) != n or not all(math.isfinite(v) for v in out):
         raise ValueError(f"{where}: expected {n} numbers, got {value!r}")
     return out
 

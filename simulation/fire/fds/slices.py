@@ -3,8 +3,8 @@
 ``import_slice(folder)`` reads the horizontal ``TEMPERATURE`` slice nearest the sensor height
 from a complete FDS output folder (with its ``.smv``) and resamples it like the device import:
 linear in time onto frames every ``frame_interval`` s, bilinear in space on the slice's grid
-(clamped at its edges) onto the field's cell centres. ``field_from_slice`` does the resampling
-for arrays already in hand.
+(clamped at its edges) onto the field's cell centres; nodes FDS left unwritten read as ambient.
+``field_from_slice`` does the resampling for arrays already in hand.
 """
 from __future__ import annotations
 
@@ -35,6 +35,7 @@ def field_from_slice(times, xs, ys, temps, bounds, cell: float = FireParams.cell
     increasing axes ``xs`` (nx,) and ``ys`` (ny,) m."""
     times, xs, ys = np.asarray(times, float), np.asarray(xs, float), np.asarray(ys, float)
     temps = np.asarray(temps, dtype=np.float32)
+    temps = np.where(np.isfinite(temps), temps, np.float32(ambient_c))  # nodes FDS left unwritten (NaN)
     if temps.shape != (len(times), len(xs), len(ys)):
         raise ValueError(f"{where}: temperatures shaped {temps.shape}, expected {(len(times), len(xs), len(ys))}")
     if len(times) < 2 or np.any(np.diff(times) <= 0):

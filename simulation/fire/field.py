@@ -301,7 +301,7 @@ def compute_field(env, params: FireParams = FireParams(), seed: int = 0, progres
     run = model.simulate(env, params, seed, progress=progress)
     return FireField(run.times, None, (env.bounds[0], env.bounds[1]), params.cell, params.ambient_c,
                      bounds=env.bounds, codes=run.codes, t_ignite=run.t_ignite, t_burnout=run.t_burnout, load=run.load,
-                     meta={"env": env.name, "kind": "model", "seed": int(seed)})
+                     meta={"env": env.name, "kind": "model", "seed": int(seed), "fuel_draw": int(run.draw)})
 
 
 def fire_for(env, params: FireParams = FireParams(), seed: int = 0, cache_dir: str | Path | None = None,

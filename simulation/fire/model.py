@@ -38,6 +38,23 @@ Model (one time step ``dt``):
    sphere target: chi_r Q / (4 pi d^2)). The bead's steady balance
    h_tc (T_b - T_g) + eps_tc sigma (T_b^4 - T_a^4) = alpha_tc q_rad is solved by Newton's method,
    and the reading follows it with the bead's first-order lag tau_tc (s).
+5. Ignition: the fire always starts at the ignition point (the arena's centre) and takes hold.
+   At t = 0 a burner lights every cell whose centre lies within ``ignition_radius`` m of the
+   point, and the cell that contains it (their fuel raised to at least ``ground_load``; obstacle
+   cells excepted). The fire has taken hold when some cell still flames at ``hold_time`` s (or
+   at the end of a shorter run; a fire that is out stays out). Whether a small fire lives is
+   decided by the fuel texture around it: in a sparse, patchy stretch of ground fuel it goes
+   out within a minute, as a real one would. That texture (the random field of point 1) is the
+   one part of the fuel the environment does not fix, so it is drawn again until the fire takes
+   hold: draw k is the k-th fuel map drawn from the fire's Generator (k = 0, 1, ...), and the
+   first draw whose fire takes hold is the fire. Fuel beds, obstacles, the burner and the
+   physics stay as they are, and a fire that takes hold on draw 0 is untouched by the rule.
+   No fuel under the burner, or ``hold_draws`` draws in a row whose fire dies: ValueError.
+   Why not a bigger burner: none of a reasonable size suffices, and it changes every fire that
+   did take hold. With seed 0 and 0.5 m cells, 28 of environments 0..199 go out on draw 0
+   (burner in sparse grass, up to 15 m from the nearest bed); a 3 m burner disc still lets 3
+   go out and multiplies the burnt area at 400 s of the paper's environments 0..9 by 1.2 to 15,
+   while this rule lights all 200 (at most 3 redraws) and leaves 0..9 exactly as they were.
 """
 from __future__ import annotations
 
@@ -103,6 +120,8 @@ class FireParams:
     spread_reach: float = 12.0  # m, radius of the radiation kernel for spread
     # ignition source
     ignition_radius: float = 1.0  # m, burner disc ignited at t = 0 (fuel set to >= ground_load)
+    hold_time: float = 800.0  # s, the fire must still flame then (twice the robot's 400 s start)
+    hold_draws: int = 20  # fuel maps drawn at most until one's fire takes hold (point 5)
     # wind
     wind: tuple[float, float] = (0.0, 0.0)  # m/s, (east, north)
     tilt_s: float = 0.5  # s, downwind shift of the flame centroid per m/s of wind (m per m/s)
@@ -120,7 +139,8 @@ class FireParams:
     def __post_init__(self):
         positive = ("cell", "duration", "dt", "frame_interval", "heat_of_combustion", "bed_residence",
                     "ground_residence", "critical_flux", "bed_flame_height", "ground_flame_height", "spread_reach",
-                    "plume_radius", "radiation_reach", "tc_h", "tc_tau", "sensor_height", "heterogeneity_scale")
+                    "plume_radius", "radiation_reach", "tc_h", "tc_tau", "sensor_height", "heterogeneity_scale",
+                    "hold_time")
         for k in positive:
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -135,6 +155,8 @@ class FireParams:
                   "tc_emissivity"):
             if not 0 <= getattr(self, k) <= 1:
                 raise ValueError(f"fire.{k}: must lie in [0, 1], got {getattr(self, k)!r}")
+        if isinstance(self.hold_draws, bool) or not isinstance(self.hold_draws, int) or self.hold_draws < 1:
+            raise ValueError(f"fire.hold_draws: must be a positive integer, got {self.hold_draws!r}")
         if not self.ignition_temp_c > self.ambient_c:
             raise ValueError("fire.ignition_temp_c: must exceed ambient_c")
         if not self.ceiling_c > self.ambient_c:
@@ -206,6 +228,18 @@ class FuelMap:
     obstacle: np.ndarray
 
 
+def burner_mask(env, p: FireParams, X, Y) -> np.ndarray:
+    """The burner (point 5): cells centred within ignition_radius of the ignition point, and the
+    cell containing it (so a grid coarser than the burner still has one)."""
+    ix, iy = env.ignition
+    burner = (X - ix) ** 2 + (Y - iy) ** 2 <= p.ignition_radius**2
+    ny, nx = burner.shape
+    j = min(max(math.floor((ix - env.bounds[0]) / p.cell), 0), nx - 1)
+    i = min(max(math.floor((iy - env.bounds[1]) / p.cell), 0), ny - 1)
+    burner[i, j] = True
+    return burner
+
+
 def fuel_map(env, p: FireParams, rng: np.random.Generator) -> FuelMap:
     """Fuel load and properties on the grid (see the module docstring, point 1)."""
     X, Y = cell_centres(env.bounds, p.cell)
@@ -224,8 +258,7 @@ def fuel_map(env, p: FireParams, rng: np.random.Generator) -> FuelMap:
     for o in env.obstacles:
         obstacle |= rect_mask(o.bounds, X, Y)
     load[obstacle] = 0.0
-    burner = (X - env.ignition[0]) ** 2 + (Y - env.ignition[1]) ** 2 <= p.ignition_radius**2
-    burner &= ~obstacle
+    burner = burner_mask(env, p, X, Y) & ~obstacle
     load[burner] = np.maximum(load[burner], p.ground_load)
     load[load < p.min_load] = 0.0
     residence = np.where(bed, p.bed_residence, p.ground_residence)
@@ -362,21 +395,47 @@ def bead_temperature(gas_c: np.ndarray, q_rad: np.ndarray, p: FireParams) -> np.
 @dataclass
 class FireRun:
     """Raw result: frame times (s), excess temperature codes (T, ny, nx) uint16 (TEMP_CODE_K K
-    over ambient), per-cell ignition and burn-out times (s, inf if never), fuel load (kg/m2)."""
+    over ambient), per-cell ignition and burn-out times (s, inf if never), fuel load (kg/m2),
+    and the fuel draw whose fire took hold (point 5; 0 when the first did)."""
 
     times: np.ndarray
     codes: np.ndarray
     t_ignite: np.ndarray
     t_burnout: np.ndarray
     load: np.ndarray
+    draw: int = 0
 
 
 def simulate(env, p: FireParams = FireParams(), seed: int | np.random.Generator = 0, progress: bool = True) -> FireRun:
-    """Run the fire over [0, p.duration] on ``env``; deterministic from (env, p, seed)."""
+    """Run the fire over [0, p.duration] on ``env``; deterministic from (env, p, seed).
+
+    Fuel maps are drawn until one's fire takes hold (module docstring, point 5); ValueError if
+    the burner has no fuel or no fire takes hold within ``p.hold_draws`` draws.
+    """
+    rng = fire_rng(env, seed)
+    X, Y = cell_centres(env.bounds, p.cell)
+    hb, hg = p.bed_flame_height, p.ground_flame_height
+    spread = _Conv(X.shape, [[spread_kernel(p, hb, p.bed_contact_fraction),
+                              spread_kernel(p, hg, p.ground_contact_fraction)]])
+    plume = plume_kernel(p)
+    sensor = _Conv(X.shape, [[plume, plume], [radiation_kernel(p, hb), radiation_kernel(p, hg)]])
+    hold = min(p.hold_time, p.duration)
+    for draw in range(p.hold_draws):
+        fuel = fuel_map(env, p, rng)
+        burner = burner_mask(env, p, X, Y) & (fuel.load > 0)
+        if not burner.any():
+            raise ValueError(f"fire of {env.name}: no fuel under the burner at {tuple(env.ignition)} m")
+        run = _burn(env, p, fuel, burner, spread, sensor, hold, draw, progress)
+        if run is not None:
+            return run
+    raise ValueError(f"fire of {env.name}: out before {hold:g} s in all {p.hold_draws} fuel draws (fire.hold_draws)")
+
+
+def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float, draw: int, progress: bool):
+    """One fire on one fuel map (points 2-4), lit at ``burner``; None as soon as it is out at
+    a time <= ``hold`` s (it cannot relight), else the FireRun."""
     from tqdm import tqdm
 
-    rng = fire_rng(env, seed)
-    fuel = fuel_map(env, p, rng)
     shape = fuel.load.shape
     combustible = fuel.load > 0
     q_burn = (p.heat_of_combustion * fuel.load / fuel.residence).astype(np.float32)  # kW/m2
@@ -384,15 +443,9 @@ def simulate(env, p: FireParams = FireParams(), seed: int | np.random.Generator 
     e_ig = np.where(combustible, fuel.heating * fuel.load * q_ig, np.inf).astype(np.float32)  # kJ/m2
     loss = (p.critical_flux / e_ig).astype(np.float32)  # 1/s: de/dt loss = h (T_ig - Ta) e / E_ig
     bed = fuel.bed
-    hb, hg = p.bed_flame_height, p.ground_flame_height
-    spread = _Conv(shape, [[spread_kernel(p, hb, p.bed_contact_fraction), spread_kernel(p, hg, p.ground_contact_fraction)]])
-    plume = plume_kernel(p)
-    sensor = _Conv(shape, [[plume, plume], [radiation_kernel(p, hb), radiation_kernel(p, hg)]])
 
-    X, Y = cell_centres(env.bounds, p.cell)
     t_ig = np.full(shape, np.inf)
     t_out = np.full(shape, np.inf)
-    burner = ((X - env.ignition[0]) ** 2 + (Y - env.ignition[1]) ** 2 <= p.ignition_radius**2) & combustible
     t_ig[burner] = 0.0
     t_out[burner] = fuel.residence[burner]
     energy = np.zeros(shape, np.float32)
@@ -406,7 +459,8 @@ def simulate(env, p: FireParams = FireParams(), seed: int | np.random.Generator 
     steps_per_frame = p.frame_interval / p.dt
     next_frame = 1
     t = 0.0
-    bar = tqdm(total=n_steps, desc=f"fire {env.name}", unit="s", disable=not progress, leave=False)
+    desc = f"fire {env.name}" + (f" (fuel draw {draw})" if draw else "")
+    bar = tqdm(total=n_steps, desc=desc, unit="s", disable=not progress, leave=False)
     for step in range(1, n_steps + 1):
         burning = (t_ig <= t) & (t < t_out)
         if burning.any():
@@ -418,6 +472,9 @@ def simulate(env, p: FireParams = FireParams(), seed: int | np.random.Generator 
             new = unburnt & (energy >= e_ig)
             t_ig[new] = t + p.dt
             t_out[new] = t + p.dt + fuel.residence[new]
+        elif t <= hold:
+            bar.close()
+            return None
         t = step * p.dt
         while next_frame < n_frames and step >= next_frame * steps_per_frame - 1e-9:
             tf = times[next_frame]
@@ -433,4 +490,6 @@ def simulate(env, p: FireParams = FireParams(), seed: int | np.random.Generator 
             next_frame += 1
         bar.update(1)
     bar.close()
-    return FireRun(times, codes, t_ig.astype(np.float32), t_out.astype(np.float32), fuel.load.astype(np.float32))
+    if t <= hold and not ((t_ig <= t) & (t < t_out)).any():
+        return None
+    return FireRun(times, codes, t_ig.astype(np.float32), t_out.astype(np.float32), fuel.load.astype(np.float32), draw)

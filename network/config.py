@@ -17,7 +17,13 @@ class NetworkConfig:
     Queries: one every ``query_period`` s centred at the robot, radius ``query_range`` m (inf =
     global), motes answer every ``t_p`` s until ``t_r + dt``.
     Border-response: ``border_threshold`` degC; a parent declares a child missing after
-    ``silence_ticks`` of its own data periods without hearing it.
+    ``silence_ticks`` of its own data periods without hearing it. A quiet (flag-off) mote forwards
+    a heartbeat often enough that all of its tries within one robot timeout window (below) are
+    lost with chance at most ``heartbeat_miss``, given ``loss`` and its hop depth, and at least
+    ``heartbeat_min_tries`` times per window (``network.mote.heartbeat_period``: at the defaults
+    every 32 s at depth 1, 8.2 s at depth 5, 2.3 s at depth 10, every message beyond); a parent
+    waits until a live child's broadcasts would all be lost with that chance before reporting it
+    (``network.mote.report_periods``: 9 periods at loss 0.2, ``silence_ticks`` at loss 0).
     Failures: a mote dies above ``destroy_temperature`` degC; a ``failure_rate`` fraction breaks at
     ``failure_time`` s; a ``lying_fraction`` of motes report ``lie_value`` (stuck, degC) or their
     reading plus ``lie_value`` (offset, degC).
@@ -50,6 +56,8 @@ class NetworkConfig:
     silence_ticks: int = 3
     missing_after: float = 8.0
     quiet_missing_after: float = 30.0
+    heartbeat_miss: float = 1e-6
+    heartbeat_min_tries: int = 3
     tx_energy_mj: float = 0.54
     rx_energy_mj: float = 0.36
 
@@ -87,8 +95,13 @@ class NetworkConfig:
         for name in ("border_threshold", "destroy_temperature", "lie_value"):
             if not math.isfinite(getattr(self, name)):
                 bad(name, "must be finite")
-        if not isinstance(self.silence_ticks, int) or self.silence_ticks < 1:
-            bad("silence_ticks", "must be an integer >= 1")
+        for name in ("silence_ticks", "heartbeat_min_tries"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                bad(name, "must be an integer >= 1")
+        v = self.heartbeat_miss
+        if not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
+            bad("heartbeat_miss", "must be a probability in (0, 1)")
         for name in ("missing_after", "quiet_missing_after"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:

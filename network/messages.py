@@ -8,6 +8,11 @@ import numpy as np
 
 QUERY, DATA, FORWARD = 0, 1, 2  # transmission kinds: query (re)broadcast, data origination, forward
 KIND_NAMES = ("query", "data", "forward")
+# why a data message travels (kept by its forwards): flag on (every spatiotemporal message), a
+# quiet mote's heartbeat, a flag-change notice after the flag turned off, or flag off and only
+# overheard (never forwarded)
+FLAGGED, HEARTBEAT, FLAG_CHANGE, FLAG_OFF = 0, 1, 2, 3
+REASON_NAMES = ("flagged", "heartbeat", "flag_change", "flag_off")
 
 
 @dataclass(frozen=True)
@@ -57,18 +62,41 @@ class Query:
 
 @dataclass
 class MessageCounts:
-    """Transmissions by kind and receptions (every packet heard, overheard or addressed).
+    """Radio transmissions counted by kind, receptions, and the two cost metrics (SPEC section 3).
 
-    ``sent`` = query + data + forward is the paper's cost metric. ``receptions`` counts every
-    successful reception by a mote or the robot's mote (``robot_receptions`` those by the robot's
-    mote); ``lost`` the receptions the channel dropped. ``delivered`` data messages reached the
-    robot's controller. ``energy_mj`` = sent * tx + receptions * rx with the config's per-packet
-    figures (mJ), the robot's mote included.
+    Stored counts (``to_dict`` keys):
+
+    - ``query``: query broadcasts by the robot's mote and rebroadcasts by motes.
+    - ``data_flagged``: data originations with the border flag on (every spatiotemporal one).
+    - ``data_heartbeat``, ``data_flag_change``: flag-off originations sent to be forwarded, as a
+      quiet mote's heartbeat or as the notice that its flag turned off (``network.mote``).
+    - ``data_flag_off``: flag-off originations that are only broadcast: neighbours and the
+      parent overhear them, nobody forwards them.
+    - ``forward_flagged``, ``forward_heartbeat``, ``forward_flag_change``: forwards (one per hop
+      after the first) of flagged, heartbeat and flag-change data.
+    - ``receptions``: every successful reception by a mote or the robot's mote (heard,
+      overheard or addressed); ``robot_receptions`` those by the robot's mote; ``lost`` the
+      receptions the channel dropped; ``delivered`` data messages handed to the robot's controller.
+    - ``energy_mj`` (float) = transmissions * tx + receptions * rx, with the config's per-packet
+      figures (mJ), the robot's mote included.
+
+    Derived (also in ``to_dict``): ``data`` = all originations, ``forward`` = all forwards;
+    ``passed`` = messages passed toward the robot, the paper's Figure 5c metric = query +
+    every origination meant to be forwarded (flagged, heartbeat, flag change) + every forward;
+    ``transmissions`` = every radio transmission (energy) = ``passed + data_flag_off`` = query +
+    data + forward; ``sent`` = ``transmissions`` (the name earlier results used for it).
+    A heartbeat or flag-change origination counts as passed although its flag is off: it is
+    addressed to a parent that forwards it (from depth 1 it reaches the robot with no forward).
     """
 
     query: int = 0
-    data: int = 0
-    forward: int = 0
+    data_flagged: int = 0
+    data_heartbeat: int = 0
+    data_flag_change: int = 0
+    data_flag_off: int = 0
+    forward_flagged: int = 0
+    forward_heartbeat: int = 0
+    forward_flag_change: int = 0
     receptions: int = 0
     robot_receptions: int = 0
     lost: int = 0
@@ -76,22 +104,44 @@ class MessageCounts:
     energy_mj: float = field(default=0.0)
 
     @property
-    def sent(self) -> int:
+    def data(self) -> int:
+        return self.data_flagged + self.data_heartbeat + self.data_flag_change + self.data_flag_off
+
+    @property
+    def forward(self) -> int:
+        return self.forward_flagged + self.forward_heartbeat + self.forward_flag_change
+
+    @property
+    def passed(self) -> int:
+        return self.transmissions - self.data_flag_off
+
+    @property
+    def transmissions(self) -> int:
         return self.query + self.data + self.forward
+
+    @property
+    def sent(self) -> int:
+        return self.transmissions
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        d["sent"] = self.sent
+        for k in ("data", "forward", "passed", "transmissions", "sent"):
+            d[k] = getattr(self, k)
         return d
 
     @classmethod
     def from_row(cls, row: np.ndarray, tx_mj: float, rx_mj: float) -> "MessageCounts":
-        q, da, fw, rc, rr, lo, de = (int(v) for v in row)
-        return cls(q, da, fw, rc, rr, lo, de, (q + da + fw) * tx_mj + rc * rx_mj)
+        v = [int(x) for x in row]
+        c = cls(*v)
+        c.energy_mj = c.transmissions * tx_mj + c.receptions * rx_mj
+        return c
 
 
-# column order of the counting arrays in the simulator
-COLS = ("query", "data", "forward", "receptions", "robot_receptions", "lost", "delivered")
+# column order of the counting arrays in the simulator (MessageCounts' stored integer fields)
+COLS = ("query", "data_flagged", "data_heartbeat", "data_flag_change", "data_flag_off", "forward_flagged",
+        "forward_heartbeat", "forward_flag_change", "receptions", "robot_receptions", "lost", "delivered")
+COL_DATA, COL_FORWARD = 1, 5  # first data / forward column; + FLAGGED, HEARTBEAT, FLAG_CHANGE(, FLAG_OFF)
+COL_RX, COL_ROBOT_RX, COL_LOST, COL_DELIVERED = 8, 9, 10, 11
 
 
 _EMPTY = [np.empty(0, dtype=object)]

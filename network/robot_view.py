@@ -7,9 +7,9 @@ P = query_period:
 1. silence: a mote heard before is MISSING when no reading from it arrived for
    ``missing_after * P`` s if its last message had the border flag on (every spatiotemporal
    message counts as flagged: more were due), or ``quiet_missing_after * P`` s if it was a quiet
-   border-response mote (quiet motes still send one forwarded heartbeat per query) -- provided it
-   lay inside the disc of every query issued in that window (motes left outside a local query's
-   disc are silent by design). Query discs come from the deliveries themselves (the robot's mote
+   border-response mote (quiet motes time their forwarded heartbeats to these windows, see
+   ``network.mote.heartbeat_period``) -- provided it lay inside the disc of every query issued
+   in that window (motes left outside a local query's disc are silent by design). Query discs come from the deliveries themselves (the robot's mote
    issued the queries) and from ``update(..., queries=network.queries)`` when given.
 2. report: a mote some parent reported missing in the last ``missing_after * P`` s, and not heard
    from since that report, is MISSING; a newer message from that parent no longer listing it
@@ -17,7 +17,8 @@ P = query_period:
 
 So a dead mote is MISSING at most ``missing_after`` (flagged or spatiotemporal) or
 ``quiet_missing_after`` (quiet) query periods after its last delivered reading, sooner when its
-parent's report gets through (``silence_ticks * t_p`` after its death plus the report's latency).
+parent's report gets through (``network.mote.report_periods`` data periods after its death plus
+the report's latency).
 3. never heard: the robot knows where its motes were deployed; a mote never heard from is
    MISSING once ``missing_after * P`` s have passed since the first query whose disc covered it
    (and it lay inside every query disc since), so a mote the fire destroyed before the robot's

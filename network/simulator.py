@@ -13,10 +13,12 @@ Node ``M`` (after the ``M`` motes) is the robot's mote, the root of every query 
 issued automatically every ``query_period`` s from ``t0``, centred at the robot's position then.
 Each data message travels the tree of the query it answers.
 
-Counting (``counts``, ``query_counts``): a transmission is counted by kind (query broadcast or
-rebroadcast, data origination, forward) at the instant its packet lands, every reception by a mote
-or the robot's mote as it happens, ``lost`` for each link the channel dropped, ``delivered`` when
-``advance`` hands the message to the controller. A mote that died meanwhile sends nothing.
+Counting (``counts``, ``query_counts``, see ``MessageCounts``): a transmission is counted by
+kind (query broadcast or rebroadcast; data origination or forward, each by why it travels:
+flagged, heartbeat, flag change, flag off) at the instant its packet lands, every reception by a
+mote or the robot's mote as it happens, ``lost`` for each link the channel dropped,
+``delivered`` when ``advance`` hands the message to the controller. A mote that died meanwhile
+sends nothing.
 """
 from __future__ import annotations
 
@@ -29,7 +31,8 @@ import numpy as np
 from network.channel import DiskChannel
 from network.config import NetworkConfig
 from network.failures import Failures
-from network.messages import COLS, DATA, FORWARD, QUERY, Delivery, MessageCounts, Query
+from network.messages import (COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX, COLS, DATA,
+                              FLAGGED, FORWARD, QUERY, Delivery, MessageCounts, Query)
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 
@@ -38,8 +41,9 @@ ROOT_PARENT, NO_PARENT = -2, -1  # parents() values
 
 _US = 1_000_000  # clock ticks per second
 # batch columns: sender, kind, query, origin, reading time, reading, border flag, forward bit,
-# destination, missing tuples, hops so far, query depth field
-_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP = range(12)
+# destination, missing tuples, hops so far, query depth field, why it travels (FLAGGED .. FLAG_OFF)
+_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP, _W = range(13)
+_NCOL = 13
 
 
 def _key(t: float) -> int:
@@ -118,7 +122,7 @@ class SensorNetwork:
         while n < len(pending) and pending[n].arrival_time <= t + 1e-9:
             n += 1
         out, self._pending = pending[:n], pending[n:]
-        self._add(6, np.fromiter((d.query for d in out), dtype=np.int64, count=n))
+        self._add(COL_DELIVERED, np.fromiter((d.query for d in out), dtype=np.int64, count=n))
         return out
 
     @property
@@ -238,10 +242,10 @@ class SensorNetwork:
             return None
         readings = self.failures.reported(motes, temps[motes])
         s = qs % self._R
-        flag, fwd, missing = self.logic.originate(motes, qs, readings, t_o, self._disc[s])
+        flag, fwd, why, missing = self.logic.originate(motes, qs, readings, t_o, self._disc[s], self._depth[s, motes])
         n = len(motes)
         return _batch(motes, DATA, qs, np.full(n, t_o), readings, flag, fwd, self._parent[s, motes],
-                      missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes)
+                      missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why)
 
     def _receive(self, t: float, b: tuple) -> None:
         m = self.n_motes
@@ -253,13 +257,13 @@ class SensorNetwork:
             if not len(sender):
                 return
         kind, q = b[_K], b[_Q]
-        self._count(kind, q)  # transmissions, columns 0..2 = kinds
+        self._count(kind, b[_W], q)  # transmissions, by kind and why
         ti, rj, tried = self.channel.receive(self._links, sender, self._fail > t, self.rng)
         qr = q[ti]
         to_robot = rj == m
-        self._add(3, qr)
-        self._add(4, qr[to_robot])
-        self._add(5, q, weights=tried - np.bincount(ti, minlength=len(sender)))
+        self._add(COL_RX, qr)
+        self._add(COL_ROBOT_RX, qr[to_robot])
+        self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
         k = kind[ti]
         snd = sender[ti]
         mote_rx = ~to_robot
@@ -281,7 +285,7 @@ class SensorNetwork:
                 am, rm = am[f], rm[f]
                 qa = q[am]
                 nb = (rm, np.full(len(rm), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
-                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am])
+                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am])
                 self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         ar = a[~at_mote]
         ar = ar[b[_F][ar]]  # the robot's mote hands on to its controller what a mote would forward
@@ -325,17 +329,16 @@ class SensorNetwork:
                 i += 1
 
     # -- counting ----------------------------------------------------------------------------
-    def _count(self, kind: np.ndarray, q: np.ndarray) -> None:
+    def _count(self, kind: np.ndarray, why: np.ndarray, q: np.ndarray) -> None:
+        col = np.where(kind == QUERY, 0, np.where(kind == DATA, COL_DATA, COL_FORWARD) + why)
         q0 = q[0]
         if (q == q0).all():  # the usual case: one query's packets
-            c = np.bincount(kind, minlength=3)
-            self._qcounts[q0, :3] += c
-            self._counts[:3] += c
+            c = np.bincount(col, minlength=COL_RX)
+            self._qcounts[q0, :COL_RX] += c
+            self._counts[:COL_RX] += c
             return
-        for kd in (QUERY, DATA, FORWARD):
-            sel = kind == kd
-            if sel.any():
-                self._add(kd, q[sel])
+        for c in np.unique(col).tolist():
+            self._add(c, q[col == c])
 
     def _add(self, col: int, q: np.ndarray, weights: np.ndarray | None = None) -> None:
         if not len(q):
@@ -353,13 +356,14 @@ class SensorNetwork:
         self._counts[col] += int(c.sum())
 
 
-def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None):
+def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None, why=None):
     n = len(sender)
     return (np.asarray(sender, np.int64), np.full(n, kind, np.int8), np.asarray(q, np.int64),
             np.asarray(sender if origin is None else origin, np.int64), np.asarray(rtime, float),
             np.asarray(temp, float), np.asarray(border, bool), np.asarray(fwd, bool), np.asarray(dest, np.int64),
-            missing, np.asarray(hops, np.int64), np.asarray(depth, np.int64))
+            missing, np.asarray(hops, np.int64), np.asarray(depth, np.int64),
+            np.full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8))
 
 
 def _concat(batches: list) -> tuple:
-    return tuple(np.concatenate([b[i] for b in batches]) for i in range(12))
+    return tuple(np.concatenate([b[i] for b in batches]) for i in range(_NCOL))

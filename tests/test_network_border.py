@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from network.config import NetworkConfig
+from network.mote import heartbeat_period
 from network.robot_view import KNOWN, MISSING, RobotView
 from network.simulator import BORDER, QUIET, SensorNetwork
 from simulation.environment import grid_motes
@@ -40,7 +41,7 @@ def cfg(**kw):
 
 def test_without_loss_exactly_the_border_motes_send_flagged_data():
     net = SensorNetwork(GRID, field, cfg(loss=0.0), np.random.default_rng(0))
-    run(net, 30.0)
+    early = run(net, 30.0)
     late = run(net, 120.0, t0=30.0)
     border = true_border()
     assert 0 < border.sum() < len(GRID) // 2
@@ -49,10 +50,16 @@ def test_without_loss_exactly_the_border_motes_send_flagged_data():
     assert np.array_equal(flagged, border)
     st = net.mote_states(115.0)
     assert np.array_equal(st == BORDER, border) and np.array_equal(st == QUIET, ~border)
-    # quiet motes deliver only their one heartbeat per query, flag off
-    for q in range(4, 11):
-        ids = [d.mote_id for d in late if d.query == q and not d.border]
-        assert len(ids) == len(set(ids)) == (~border).sum()
+    # quiet motes deliver, flag off, only the message saying their flag turned off, then flag-change
+    # forwards (for the flagged timeout window) and heartbeats, each a heartbeat period apart
+    c, depth = net.config, net.depths(5)
+    w_change, w_quiet = c.missing_after * c.query_period, c.quiet_missing_after * c.query_period
+    for i in np.flatnonzero(~border):
+        off = [d.reading_time for d in early + late if d.mote_id == i and not d.border]
+        assert off[0] < 10.0 and len(off) >= 4, (i, off)
+        for a, b in zip(off, off[1:]):
+            period = heartbeat_period(c, depth[i], w_change if a - off[0] < w_change else w_quiet)
+            assert period - c.t_p <= b - a < period + c.t_p, (i, off)
     # quiet motes still broadcast: their neighbours heard them within the last data period
     lh = net.logic.last_heard[:, :-1]
     assert (lh[:, ~border].max(axis=0) > 115.0 - 2.0 - 1e-6).all()
@@ -66,10 +73,11 @@ def test_flag_starts_on_so_the_robot_first_hears_everyone():
     assert flagged == set(range(len(GRID)))
 
 
-def test_border_sends_far_fewer_messages_than_spatiotemporal_and_keeps_quiet_readings():
+@pytest.mark.parametrize("loss", [0.0, 0.2])
+def test_border_sends_far_fewer_messages_than_spatiotemporal_and_keeps_quiet_readings(loss):
     sent = {}
     for strategy in ("spatiotemporal", "border"):
-        c = NetworkConfig(strategy=strategy, destroy_temperature=1000.0)
+        c = NetworkConfig(strategy=strategy, destroy_temperature=1000.0, loss=loss)
         net = SensorNetwork(GRID, field, c, np.random.default_rng(2))
         view = RobotView(GRID, c)
         run(net, 200.0, view=view)
@@ -79,11 +87,14 @@ def test_border_sends_far_fewer_messages_than_spatiotemporal_and_keeps_quiet_rea
         assert known.mean() > 0.9
         assert np.allclose(temps[known], field(0.0)[known])  # quiet motes: the kept reading is right
     b, s = sent["border"], sent["spatiotemporal"]
-    # quiet motes still broadcast every t_p (SPEC section 3), so the saving is in forwarding:
-    assert b.forward < 0.5 * s.forward, sent
-    assert b.delivered < 0.5 * s.delivered, sent  # and in the controller's load
-    assert b.sent < s.sent - 0.5 * s.forward + b.forward + 0.05 * s.sent, sent
-    assert b.data == pytest.approx(s.data, rel=0.05)
+    assert b.data == pytest.approx(s.data, rel=0.05)  # quiet motes still broadcast every t_p (SPEC section 3)
+    if loss == 0.0:  # so the saving is in forwarding, and in the controller's load
+        assert b.forward < 0.5 * s.forward, sent
+        assert b.delivered < 0.5 * s.delivered, sent
+        assert b.passed < 0.3 * s.passed, sent
+    else:  # at 20 % loss per hop quiet motes up to 11 hops away must forward far more heartbeats
+        assert b.passed < 0.9 * s.passed and b.delivered < 0.6 * s.delivered, sent
+    assert b.transmissions == b.passed + b.data_flag_off and s.transmissions == s.passed
 
 
 def test_border_answers_to_local_queries_too():

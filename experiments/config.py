@@ -11,6 +11,7 @@ section        dataclass                                   owner
 ``planner``    :class:`planning.planner.PlannerConfig`     danger estimate, weights
 ``controller`` :class:`simulation.controller.TrackingGains` the tracking controller
 ``fire``       :class:`simulation.fire.model.FireParams`   the fire model
+``oracle``     :class:`planning.oracle.OracleConfig`       the space-time bound
 =============  ==========================================  ======================
 
 It reads and writes TOML, takes ``section.key=value`` overrides (``--set``), and checks every
@@ -28,10 +29,21 @@ from pathlib import Path
 
 from network.config import STRATEGIES as NETWORK_STRATEGIES
 
-#: What a run can navigate with: the ring alone, or the ring plus one of the network's queries.
-STRATEGIES = ("onboard", *NETWORK_STRATEGIES)
-#: Fields of a section that are set from [run], not by the user, so each fact has one home.
-DERIVED = {"network": ("strategy", "query_range")}
+#: The paper's ways to navigate: the ring alone, or the ring plus one of the network's queries.
+PAPER_STRATEGIES = ("onboard", *NETWORK_STRATEGIES)
+#: References that split each failure into its cause: ``ideal`` is the paper's planner fed the
+#: true field at every mote and ring site (no network); ``oracle`` plans on the true field in
+#: space and time, waiting allowed (``planning.oracle``).
+BOUND_STRATEGIES = ("ideal", "oracle")
+STRATEGIES = PAPER_STRATEGIES + BOUND_STRATEGIES
+#: Strategies that issue no query, so the query range means nothing to them.
+RANGELESS = ("onboard", *BOUND_STRATEGIES)
+#: Fields of a section that are set from [run], not by the user, so each fact has one home:
+#: [section] field <- run field.
+DERIVED = {
+    "network": {"strategy": "strategy", "query_range": "query_range", "border_threshold": "safety_threshold"},
+    "oracle": {"speed": "max_speed", "threshold": "safety_threshold"},
+}
 
 
 @dataclass(frozen=True)
@@ -62,7 +74,8 @@ class RunSection:
     hold_above: float = math.inf  # degC: hold (and retry) when the best route's estimated peak is this hot; inf = always go (the paper)
     stall_timeout: float = 300.0  # s without 0.5 m of progress toward the goal ends the run
     goal_tolerance: float = 0.5  # m
-    safety_threshold: float = 70.0  # degC at the robot's base: at or above it the run is unsafe
+    safety_threshold: float = 70.0  # degC at the robot's base: at or above it the run is unsafe (also the border threshold)
+    robot_limit_c: float = 150.0  # degC at the robot's base that destroys it (as a mote); the run ends there
     message_processing_time: float = 0.03  # s per delivered data message
     max_speed: float = 0.333  # m/s, the paper's 20 m/min cap
     collision_margin: float = 0.2  # m kept between the robot's footprint and obstacles by the planner
@@ -83,6 +96,11 @@ class RunSection:
         for key in positive:
             if not getattr(self, key) > 0:
                 raise ValueError(f"run.{key}: must be > 0, got {getattr(self, key)}")
+        if not (math.isfinite(self.robot_limit_c) and self.robot_limit_c > self.safety_threshold):
+            raise ValueError(f"run.robot_limit_c: must be a finite temperature above run.safety_threshold "
+                             f"({self.safety_threshold:g} degC), got {self.robot_limit_c}")
+        if not math.isfinite(self.safety_threshold):
+            raise ValueError(f"run.safety_threshold: must be finite, got {self.safety_threshold}")
         if self.collision_margin < 0:
             raise ValueError(f"run.collision_margin: must be >= 0 m, got {self.collision_margin}")
         if self.message_processing_time < 0:
@@ -110,6 +128,7 @@ class RunSection:
 
 def _section_types() -> dict[str, type]:
     from network.config import NetworkConfig
+    from planning.oracle import OracleConfig
     from planning.planner import PlannerConfig
     from planning.roadmap import RoadmapConfig
     from simulation.controller import TrackingGains
@@ -122,6 +141,7 @@ def _section_types() -> dict[str, type]:
         "planner": PlannerConfig,
         "controller": TrackingGains,
         "fire": FireParams,
+        "oracle": OracleConfig,
     }
 
 
@@ -135,6 +155,7 @@ class RunConfig:
     planner: typing.Any
     controller: typing.Any
     fire: typing.Any
+    oracle: typing.Any
 
     @classmethod
     def default(cls, **run_fields) -> "RunConfig":
@@ -165,14 +186,16 @@ class RunConfig:
         sections = {}
         for name, t in types.items():
             values = d.get(name, {})
-            for k in DERIVED.get(name, ()):
+            for k, src in DERIVED.get(name, {}).items():
                 if isinstance(values, dict) and k in values:
-                    raise ValueError(f"{where}: {name}.{k}: set run.{k} instead")
+                    raise ValueError(f"{where}: {name}.{k}: set run.{src} instead")
             sections[name] = _build_section(t, values, f"{where}: {name}")
         run = sections["run"]
-        net_strategy = run.strategy if run.strategy != "onboard" else "spatiotemporal"
-        sections["network"] = dataclasses.replace(sections["network"], strategy=net_strategy,
-                                                  query_range=run.query_range)
+        for name, fields in DERIVED.items():
+            values = {k: getattr(run, src) for k, src in fields.items()}
+            if name == "network" and run.strategy not in NETWORK_STRATEGIES:
+                values["strategy"] = NETWORK_STRATEGIES[0]  # unused: this run has no network
+            sections[name] = dataclasses.replace(sections[name], **values)
         cfg = cls(**sections)
         cfg.validate(where)
         return cfg

@@ -6,8 +6,9 @@ shape of ``dm_control``'s ``control.Environment.step``):
 
 1. ``sense``: the temperature at the robot's base (for safety) and, every ``run.onboard_period``,
    the 16 ring sensors; the trajectory and the running figures are updated.
-2. ``check_end``: at the goal, at ``run.end_time``, or after ``run.stall_timeout`` s without
-   0.5 m of progress toward the goal, the episode is over.
+2. ``check_end``: at the goal, when the base reaches ``run.robot_limit_c`` (the robot is
+   destroyed), at ``run.end_time``, or after ``run.stall_timeout`` s without 0.5 m of progress
+   toward the goal, the episode is over.
 3. ``receive``: the sensor network is advanced to now (queries go out on schedule, data arrive
    with radio delays); deliveries queue in the controller's ``MessageInbox`` and become readings
    of the ``RobotView`` once processed.
@@ -15,8 +16,20 @@ shape of ``dm_control``'s ``control.Environment.step``):
    when news came in (a mote heard for the first time, a reading that crossed the safety
    threshold, the ring meeting danger), the planner reweights the roadmap with everything known
    and replans from the robot's current position. With no path the robot holds and retries.
-5. ``control``: the tracking controller sets the wheel speeds.
+5. ``control``: the tracking controller sets the wheel speeds (zero while the plan says wait).
 6. ``step_physics``: MuJoCo advances one control period.
+
+Strategies (``run.strategy``): ``onboard`` (the ring alone), ``spatiotemporal`` and ``border``
+(the ring plus the network's queries), and two references that split each failure into its
+cause: ``ideal`` (the paper's planner fed the true field at every mote site at each replan, no
+network) and ``oracle`` (``planning.oracle``: the true field in space and time, waiting allowed;
+the robot drives to the plan's next waiting point and holds there until the plan says go).
+
+Why a run ended (``EpisodeResult.cause``, see ``CAUSES``): every replan records the chosen
+route's estimated peak (what the planner believed) and its true peak (the true field along the
+route at the times the robot would pass at its top speed); the route being driven when the base
+first reached the safety threshold decides between ``believed_safe`` and ``knowingly_hot``, and a
+run with no safe route on the true field at all (``experiments.bound``) is ``no_safe_route``.
 
 ``run_episode(cfg)`` returns the ``EpisodeResult`` as a JSON-able dict; the full config is in it,
 so ``RunConfig.from_dict(result["config"])`` reproduces the run.
@@ -37,7 +50,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments.config import RunConfig
+from experiments.bound import route_existed
+from experiments.config import NETWORK_STRATEGIES, RunConfig
 from experiments.inbox import MessageInbox
 from experiments.jsonio import dumps
 from simulation.files import write_atomic
@@ -45,6 +59,14 @@ from simulation.world import PhysicsInstability
 
 #: Seed-stream index of each component (children of SeedSequence(run.seed)).
 STREAM_NETWORK = 0
+#: Why a run ended, in the order they are decided: it succeeded; no safe route existed on the true
+#: field (the oracle found none, so no strategy could succeed); it met the heat on a route its
+#: planner believed safe (estimated peak below the threshold, true peak at or above); it met the
+#: heat on a route its planner knew was hot (estimated peak at or above the threshold); it stayed
+#: safe but stopped making progress with a path; it stayed safe but had no path.
+CAUSES = ("success", "no_safe_route", "believed_safe", "knowingly_hot", "stalled", "no_path")
+#: Spacing (m) of the points at which a route's true peak is read.
+PEAK_SPACING_M = 0.5
 #: Progress toward the goal (m) that resets the stall clock.
 PROGRESS_M = 0.5
 TRAJECTORY_COLUMNS = ("t", "x", "y", "yaw", "temperature")
@@ -76,12 +98,16 @@ class EpisodeResult:
     reached: bool  # within run.goal_tolerance of the goal before run.end_time
     safe: bool  # the base temperature stayed below run.safety_threshold at every control step
     success: bool  # reached and safe
-    end_reason: str  # reached_goal, end_of_fire, stall_timeout, no_path_timeout, physics_instability
+    end_reason: str  # reached_goal, destroyed, end_of_fire, stall_timeout, no_path_timeout, physics_instability
+    cause: str  # one of CAUSES
+    safe_route_existed: bool | None  # the no-margin oracle's verdict from the start (None: not asked)
+    oracle_arrival_s: float | None  # its earliest safe arrival, s after the start (inf: none)
     travel_time_s: float
     path_length_m: float
     max_temperature_c: float
     time_above_threshold_s: float
-    messages_sent: int  # all radio transmissions
+    messages_sent: int  # all radio transmissions (energy)
+    messages_passed: int  # the paper's metric: messages passed toward the robot
     messages: dict  # the network's counts by kind
     messages_delivered: int  # data messages handed to the controller
     controller_busy_s: float
@@ -90,6 +116,10 @@ class EpisodeResult:
     no_path_reason: str | None
     contacts: int  # control steps with a robot-obstacle contact
     min_goal_distance_m: float
+    first_unsafe_s: float | None  # s after the start when the base first reached the threshold
+    first_unsafe_estimated_peak_c: float | None  # the route then driven: its estimated peak
+    first_unsafe_true_peak_c: float | None  # ... and its true peak
+    replans_believed_safe_were_not: int  # replans whose route was estimated safe but truly hot
     config: dict
 
     def to_dict(self) -> dict:
@@ -113,6 +143,8 @@ class _Progress:
     ring_was_hot: bool = False
     n_queries: int = 0  # queries the view has been told of
     ring: tuple | None = None  # (positions (16, 2) m, temps (16,) degC) read this step, if any
+    route_peaks: tuple = (math.nan, math.nan)  # (estimated, true) peak of the route being driven, degC
+    first_unsafe: tuple | None = None  # (t, estimated, true, plan found) when the base first got hot
     max_temp: float = -math.inf
     above_s: float = 0.0
     path_len: float = 0.0
@@ -125,8 +157,10 @@ class _Progress:
 class Episode:
     """The parts of one run, wired together; ``run()`` executes it, ``step()`` one control period."""
 
-    def __init__(self, cfg: RunConfig, fire=None):
-        from planning.collision import CollisionWorld
+    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True):
+        """``bound``: ask the oracle (cached per set-up) whether a safe route existed at all, for
+        the result's ``cause``; False skips it (``safe_route_existed`` is then None)."""
+        from planning.oracle import SpaceTimeOracle
         from planning.planner import TemperaturePlanner
         from planning.roadmap import Roadmap
         from simulation.controller import PathTracker
@@ -141,17 +175,20 @@ class Episode:
         if self.fire.t_end < run.end_time:
             raise ValueError(f"run.end_time: {run.end_time} s is past the fire's end ({self.fire.t_end} s)")
         self.world = RobotWorld(self.env, timestep=run.physics_dt)
-        self.collision = CollisionWorld(self.env.obstacles, self.env.bounds, robot_radius=0.30,
-                                        margin=run.collision_margin)
+        self.collision = collision_world(cfg, self.env)
         self.roadmap = Roadmap.build(self.collision, cfg.roadmap)
         self.motes = self.env.mote_array()
-        self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes, cfg.planner)
+        if run.strategy == "oracle":
+            self.planner = SpaceTimeOracle(self.fire, self.collision, self.env.goal, cfg.oracle, t_start=run.start_time)
+        else:
+            self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes,
+                                              cfg.planner)
         gains = dataclasses.replace(cfg.controller, max_speed=min(cfg.controller.max_speed, run.max_speed))
         self.tracker = PathTracker(gains, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
         self.view = None
         streams = np.random.SeedSequence(run.seed).spawn(1)
-        if run.strategy != "onboard":
+        if run.strategy in NETWORK_STRATEGIES:
             from network.robot_view import RobotView
             from network.simulator import SensorNetwork
 
@@ -170,7 +207,13 @@ class Episode:
         self.end_reason: str | None = None  # set when the episode is over
         self.error: str | None = None
         self._trajectory: list[tuple] = []
+        self._replans: list[tuple] = []  # (t, found, estimated peak, true peak) per replan
         self._prev_xy = np.asarray(self.world.pose()[:2])
+        self.oracle_arrival = None
+        if bound:
+            from experiments.bound import oracle_arrival
+
+            self.oracle_arrival = oracle_arrival(cfg, self.fire)
 
     # -- the steps of one control period -----------------------------------------------------
     @property
@@ -204,6 +247,9 @@ class Episode:
         p.max_temp = max(p.max_temp, self.base_temp)
         if self.base_temp >= run.safety_threshold:
             p.above_s += self.dt
+            if p.first_unsafe is None:
+                found = self.plan is not None and self.plan.found
+                p.first_unsafe = (p.t, *p.route_peaks, found)
         p.min_goal_dist = min(p.min_goal_dist, float(np.hypot(*(self.goal - xy))))
         self._trajectory.append((p.t, x, y, yaw, self.base_temp))
         return xy
@@ -214,6 +260,8 @@ class Episode:
         dist = float(np.hypot(*(self.goal - xy)))
         if dist <= run.goal_tolerance:
             self.end_reason = "reached_goal"
+        elif self.base_temp >= run.robot_limit_c:
+            self.end_reason = "destroyed"
         elif p.t >= run.end_time:
             self.end_reason = "end_of_fire"
         elif dist < p.best_dist - PROGRESS_M:
@@ -258,22 +306,47 @@ class Episode:
         p.urgent = False
         if self.view is not None:  # statuses age (quiet -> missing) even without new messages
             self.planner.update_motes(*self.view.arrays(p.t))
-        plan = self.planner.plan(xy)
+        elif run.strategy == "ideal":  # the true field at every mote site, no network
+            from planning.danger import KNOWN
+
+            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.full(len(self.motes), KNOWN))
+        plan = self.planner.plan(xy, p.t)
         p.replans += 1
         p.last_replan = p.t
         if plan.found and plan.max_temperature >= run.hold_above:
             plan = dataclasses.replace(plan, found=False, reason="every route too hot")
         self.plan = plan
         if plan.found:
-            self.path = plan.path
+            true_peak = plan.max_temperature if plan.depart is not None else self.true_peak(plan.path)
+            p.route_peaks = (plan.max_temperature, true_peak)
+            self.path = plan.path if plan.depart is None else _to_next_wait(plan.path)
             self.tracker.set_path(self.path)
         else:
+            p.route_peaks = (math.nan, math.nan)
             p.no_path += 1
+        self._replans.append((p.t, plan.found, *p.route_peaks))
+
+    def true_peak(self, path) -> float:
+        """The hottest true temperature (degC) along ``path`` (m) for a robot leaving now at its
+        top speed: each point read at the time it would be passed."""
+        path = np.asarray(path, float).reshape(-1, 2)
+        seg = np.hypot(*np.diff(path, axis=0).T)
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        along = np.arange(0.0, s[-1] + PEAK_SPACING_M, PEAK_SPACING_M).clip(max=s[-1])
+        pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
+        times = self.t + along / self.cfg.run.max_speed
+        return float(self.fire.sample_along(pts, times).max())
+
+    @property
+    def waiting(self) -> bool:
+        """Whether the current plan says to wait where the robot is (oracle plans only)."""
+        plan = self.plan
+        return plan is not None and plan.found and plan.depart is not None and plan.depart[0] > self.t + 1e-6
 
     def control(self) -> None:
         """Wheel speeds from the tracker along the current path (zero while there is none)."""
         with self.timer("control"):
-            if self.plan is not None and self.plan.found:
+            if self.plan is not None and self.plan.found and not self.waiting:
                 v, w = self.tracker.command(self.world.pose(), self.dt)
             else:
                 v, w = 0.0, 0.0  # hold position and retry at the next replan
@@ -342,12 +415,34 @@ class Episode:
         """(N, 5) rows of ``TRAJECTORY_COLUMNS``: fire time s, x m, y m, yaw rad, base degC."""
         return np.asarray(self._trajectory, dtype=float).reshape(-1, len(TRAJECTORY_COLUMNS))
 
+    @property
+    def replan_log(self) -> np.ndarray:
+        """(R, 4) rows per replan: fire time s, found (0/1), estimated and true peak of the route degC."""
+        return np.asarray(self._replans, dtype=float).reshape(-1, 4)
+
+    def cause(self) -> str:
+        """Why the run ended (one of ``CAUSES``); call when it is over."""
+        run, p = self.cfg.run, self.progress
+        if self.end_reason == "reached_goal" and p.max_temp < run.safety_threshold:
+            return "success"
+        if self.oracle_arrival is not None and not route_existed(self.oracle_arrival, run.end_time):
+            return "no_safe_route"
+        if p.first_unsafe is not None:
+            _, estimated, _, found = p.first_unsafe
+            return "believed_safe" if found and estimated < run.safety_threshold else "knowingly_hot"
+        return "no_path" if self.plan is None or not self.plan.found else "stalled"
+
     def result(self) -> EpisodeResult:
         run, p = self.cfg.run, self.progress
         reached = self.end_reason == "reached_goal"
         safe = p.max_temp < run.safety_threshold
-        counts = self.network.counts.to_dict() if self.network is not None else {"sent": 0}
+        counts = self.network.counts.to_dict() if self.network is not None else {"sent": 0, "passed": 0}
         messages = {k: int(v) for k, v in counts.items() if isinstance(v, (int, np.integer))}
+        log = self.replan_log
+        thr = run.safety_threshold
+        fooled = int(((log[:, 1] > 0) & (log[:, 2] < thr) & (log[:, 3] >= thr)).sum())
+        unsafe = p.first_unsafe
+        arrival = self.oracle_arrival
         return EpisodeResult(
             status="ok" if self.error is None else "failed",
             error=self.error,
@@ -355,11 +450,15 @@ class Episode:
             safe=bool(safe),
             success=bool(reached and safe),
             end_reason=self.end_reason,
+            cause=self.cause(),
+            safe_route_existed=None if arrival is None else route_existed(arrival, run.end_time),
+            oracle_arrival_s=None if arrival is None else _round(arrival - run.start_time),
             travel_time_s=round(p.t - run.start_time, 6),
             path_length_m=round(p.path_len, 6),
             max_temperature_c=round(p.max_temp, 6),
             time_above_threshold_s=round(p.above_s, 6),
             messages_sent=int(messages.get("sent", 0)),
+            messages_passed=int(messages.get("passed", 0)),
             messages=messages,
             messages_delivered=self.inbox.received,
             controller_busy_s=round(self.inbox.busy_s, 6),
@@ -368,18 +467,43 @@ class Episode:
             no_path_reason=None if self.plan is None or self.plan.found else self.plan.reason,
             contacts=p.contacts,
             min_goal_distance_m=round(p.min_goal_dist, 6),
+            first_unsafe_s=None if unsafe is None else _round(unsafe[0] - run.start_time),
+            first_unsafe_estimated_peak_c=None if unsafe is None else _round(unsafe[1]),
+            first_unsafe_true_peak_c=None if unsafe is None else _round(unsafe[2]),
+            replans_believed_safe_were_not=fooled,
             config=self.cfg.to_dict(),
         )
 
 
+def collision_world(cfg: RunConfig, env):
+    """What the planners treat as solid for ``cfg``: ``env``'s obstacles against the robot's
+    footprint (from its MJCF) plus ``run.collision_margin``."""
+    from planning.collision import CollisionWorld
+    from simulation.world import footprint_radius
+
+    return CollisionWorld(env.obstacles, env.bounds, footprint_radius(), cfg.run.collision_margin)
+
+
+def _round(v: float) -> float:
+    """Six decimals for finite values (results stay short and byte-stable); inf and NaN as they are."""
+    return round(float(v), 6) if math.isfinite(v) else float(v)
+
+
+def _to_next_wait(path: np.ndarray) -> np.ndarray:
+    """The part of a timed path up to its first waiting point (a waypoint repeated), inclusive."""
+    same = np.flatnonzero((np.abs(np.diff(path[1:], axis=0)) < 1e-9).all(axis=1))
+    return path if len(same) == 0 else path[:same[0] + 2]
+
+
 def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = False, fire=None,
-                keep: dict | None = None) -> dict:
+                keep: dict | None = None, bound: bool = True) -> dict:
     """Run one episode; write result.json and trajectory.npz to ``out_dir`` if given.
 
-    ``video``: a path for the run's MP4. ``keep``, if given, receives the finished ``Episode``
-    under ``"episode"`` (for pictures).
+    ``video``: a path for the run's MP4 (the result then names its ``video_codec``). ``keep``, if
+    given, receives the finished ``Episode`` under ``"episode"`` (for pictures). ``bound``: see
+    ``Episode``.
     """
-    ep = Episode(cfg, fire=fire)
+    ep = Episode(cfg, fire=fire, bound=bound)
     if keep is not None:
         keep["episode"] = ep
     recorder = None
@@ -392,9 +516,13 @@ def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = Fa
     finally:
         if recorder is not None:
             recorder.close()
+    if recorder is not None:
+        result["video_codec"] = recorder.codec
     if out_dir is not None:
         out = Path(out_dir)
         write_atomic(out / "result.json", dumps(result, indent=2) + "\n")
-        traj = ep.trajectory
-        np.savez_compressed(out / "trajectory.npz", **{n: traj[:, i] for i, n in enumerate(TRAJECTORY_COLUMNS)})
+        traj, log = ep.trajectory, ep.replan_log
+        series = {n: traj[:, i] for i, n in enumerate(TRAJECTORY_COLUMNS)}
+        series.update({f"replan_{n}": log[:, i] for i, n in enumerate(("t", "found", "estimated_peak", "true_peak"))})
+        np.savez_compressed(out / "trajectory.npz", **series)
     return result

@@ -10,7 +10,8 @@ temperature sensing here.
 Scenario settings and why:
 - motes sense 0.5 m around them (not the paper-arena 10 m, which would cover the whole room);
 - the robot keeps 0.05 m of margin (not 0.2 m) so the 2 m wide room leaves a passage;
-- the corner motes are not destroyed (in the paper they were set to report high temperature);
+- neither the corner motes nor the robot are destroyed (in the paper the motes were only set to
+  report high temperature; nothing burned);
 - goal tolerance 0.1 m; the fire field is static, so the run starts at fire time 0;
 - the speed cap is calibrated (one calibration run) so the straight route takes the paper's 39 s;
   the detour's time is then measured, not set.
@@ -26,7 +27,7 @@ PAPER_TIMES_S = {"without network": 39.0, "with network": 52.0}
 ARENA_SETTINGS = {
     "run": {"env": "real-robot-arena", "start_time": 0.0, "end_time": 400.0, "goal_tolerance": 0.1,
             "onboard_sensing": False, "stall_timeout": 60.0, "query_range": math.inf,
-            "collision_margin": 0.05},
+            "collision_margin": 0.05, "robot_limit_c": 1.0e6},
     "roadmap": {"n_nodes": 25},
     "planner": {"mote_radius": 0.5},
     "network": {"destroy_temperature": 1.0e6},  # the corner motes only report heat, they do not burn

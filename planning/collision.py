@@ -1,8 +1,8 @@
 """Collision geometry with python-fcl: box obstacles against the robot's disc footprint.
 
-The robot is a disc of radius ``robot_radius + margin`` in the plane (m). The Pioneer 3-DX is
-0.455 m x 0.381 m, so its half-diagonal is 0.30 m (``robot_radius``); ``margin`` (0.20 m by
-default) absorbs tracking error of the controller and the body's swing while turning on the spot.
+The robot is a disc of radius ``robot_radius + margin`` in the plane (m): ``robot_radius`` is its
+footprint about the point it turns on (the caller reads it from the robot's model; 0.32 m for the
+Pioneer 3-DX), ``margin`` (0.20 m by default) absorbs the controller's tracking error.
 A point is free when the disc centred there touches no obstacle and stays inside the arena
 bounds (the perimeter walls stand just outside ``bounds``). A straight motion is checked
 *exactly*: the area the disc sweeps along a segment is a capsule, so one FCL capsule-box test per
@@ -42,7 +42,7 @@ class CollisionWorld:
         self,
         obstacles: Sequence,
         bounds: tuple[float, float, float, float],
-        robot_radius: float = 0.30,
+        robot_radius: float,
         margin: float = 0.20,
     ):
         x0, y0, x1, y1 = (float(v) for v in bounds)
@@ -127,8 +127,3 @@ class CollisionWorld:
             return fcl.CollisionObject(sphere, fcl.Transform(centre))
         rot = _rotation_z_to(d / length)
         return fcl.CollisionObject(fcl.Capsule(r, length), fcl.Transform(rot, centre))
-
-    @classmethod
-    def from_environment(cls, env, robot_radius: float = 0.30, margin: float = 0.20) -> "CollisionWorld":
-        """The collision world of a ``simulation.environment.Environment``."""
-        return cls(env.obstacles, env.bounds, robot_radius, margin)

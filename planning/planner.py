@@ -155,8 +155,9 @@ class TemperaturePlanner:
         return self._t_edge
 
     # ------------------------------------------------------------- planning
-    def plan(self, from_xy) -> PlanResult:
-        """Cheapest path from ``from_xy`` (m) to the goal; a not-found result, never an exception,
+    def plan(self, from_xy, t: float | None = None) -> PlanResult:
+        """Cheapest path from ``from_xy`` (m) to the goal on the latest readings (``t``, the fire
+        time in s, is not needed: a planner that looks ahead would use it); a not-found result, never an exception,
         when the goal is cut off. If ``from_xy`` is within the safety margin of an obstacle, its
         connecting edges are checked with the bare robot radius (so the robot can leave)."""
         c = self.config

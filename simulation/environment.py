@@ -303,8 +303,13 @@ def by_name(name: str | int) -> Environment:
     return generate(name)
 
 
-def validate(env: Environment, robot_radius: float = 0.3) -> None:
-    """Raise ValueError (one line, naming the field) unless ``env`` is usable."""
+def validate(env: Environment, robot_radius: float | None = None) -> None:
+    """Raise ValueError (one line, naming the field) unless ``env`` is usable; start and goal
+    must leave room for the robot's footprint (``robot_radius``, m; default the Pioneer's)."""
+    if robot_radius is None:
+        from simulation.world import footprint_radius
+
+        robot_radius = footprint_radius()
     x0, y0, x1, y1 = env.bounds
     if not (x1 > x0 and y1 > y0):
         raise ValueError(f"{env.name}: bounds must have xmax > xmin and ymax > ymin, got {env.bounds}")

@@ -11,6 +11,7 @@ robot, behind and above), and the robot attached with a free joint at ``env.star
 """
 from __future__ import annotations
 
+import functools
 import math
 import os
 from pathlib import Path
@@ -51,6 +52,29 @@ def load_robot() -> mjcf.RootElement:
     robot = mjcf.from_path(str(ROBOT_XML))
     robot.find("body", "base").freejoint.remove()
     return robot
+
+
+@functools.lru_cache(maxsize=1)
+def footprint_radius() -> float:
+    """Radius (m) of the robot's plan-view footprint about its base (the drive axle's centre): the
+    farthest corner of any of its geoms' bounding boxes, read from the compiled MJCF (0.32 m for
+    the Pioneer 3-DX, whose deck reaches 0.26 m behind the axle). The planner keeps this plus its
+    margin from obstacles; turning on the spot sweeps exactly this disc."""
+    model = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
+    base_rot = data.xmat[base].reshape(3, 3)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    radius = 0.0
+    for g in range(model.ngeom):
+        if model.body_rootid[model.geom_bodyid[g]] != model.body_rootid[base]:
+            continue
+        centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+        world = data.geom_xpos[g] + (centre + signs * half) @ data.geom_xmat[g].reshape(3, 3).T
+        local = (world - data.xpos[base]) @ base_rot
+        radius = max(radius, float(np.hypot(local[:, 0], local[:, 1]).max()))
+    return radius
 
 
 def build_world_mjcf(env: Environment, timestep: float = 0.002) -> mjcf.RootElement:
@@ -194,23 +218,8 @@ class RobotWorld:
             if name.startswith(("wall_", "obstacle_")):
                 self._is_solid[g] = True
         self.reset()
-        #: Radius (m) of the robot's plan-view footprint about its base (the drive axle's centre):
-        #: the farthest corner of any of its geoms' bounding boxes, from the compiled model.
-        self.footprint_radius = self._footprint_radius()
-
-    def _footprint_radius(self) -> float:
-        m, d = self._m, self._d
-        base_pos = d.xpos[self._base]
-        base_rot = d.xmat[self._base].reshape(3, 3)
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-        radius = 0.0
-        for g in np.flatnonzero(self._is_robot):
-            centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-            corners = centre + signs * half  # in the geom's frame
-            world = d.geom_xpos[g] + corners @ d.geom_xmat[g].reshape(3, 3).T
-            local = (world - base_pos) @ base_rot  # in the base's frame
-            radius = max(radius, float(np.hypot(local[:, 0], local[:, 1]).max()))
-        return radius
+        #: Radius (m) of the robot's plan-view footprint about its base (see ``footprint_radius``).
+        self.footprint_radius = footprint_radius()
 
     # ----------------------------------------------------------------- state
     @property

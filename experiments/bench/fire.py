@@ -1,6 +1,6 @@
 """Fire benchmark: compute time of one paper environment, sampling time, cache size.
 
-Figures (issue 3's targets): ``compute_s`` (wall) and ``compute_cpu_s`` (this process's CPU
+Figures: ``compute_s`` (wall) and ``compute_cpu_s`` (this process's CPU
 time, robust to a shared machine) of the model for 3000 s at 0.5 m (aim <= 10 s on one core),
 ``save_s`` / ``load_s`` of the cache file, a cache miss against a hit side by side,
 ``sample121_us`` per call of a 121-point ``sampler`` (aim <= 50 us), ``sample121_direct_us``

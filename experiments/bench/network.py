@@ -1,7 +1,7 @@
-"""Network benchmark: simulated messages per wall second and the real-time ratio (issue 4), plus
+"""Network benchmark: simulated messages per wall second and the real-time ratio, plus
 the robot view's false-missing rate under 20 % loss.
 
-Workload (the issue's): 121 grid motes, global spatiotemporal queries every 10 s (t_p = 2 s,
+Workload: 121 grid motes, global spatiotemporal queries every 10 s (t_p = 2 s,
 dt = 10 s), 20 % loss, 600 s simulated, ``advance`` called every 0.1 s as the episode loop does;
 the robot's mote sits at the start (10, 10), so the far corner is 9 hops away.
 """

@@ -18,6 +18,7 @@ from planning.danger import point_temperatures
 from planning.search import shortest_path
 from planning.weights import edge_points, edge_weights
 from simulation.environment import generate
+from simulation.world import footprint_radius
 
 RING = np.column_stack([np.cos(np.arange(16) * np.pi / 8), np.sin(np.arange(16) * np.pi / 8)])
 
@@ -78,7 +79,7 @@ def _replan_case(world, env, cfg: RoadmapConfig, n_fast: int, n_slow: int, label
 
 def run(quick: bool = False) -> dict[str, float | str]:
     env = generate(0)
-    world = CollisionWorld.from_environment(env)
+    world = CollisionWorld(env.obstacles, env.bounds, footprint_radius())
     builds = []
     for seed in range(1 if quick else 3):
         t0 = time.perf_counter()

@@ -10,7 +10,7 @@ Three renders measured in alternating rounds in one run, so machine load hits th
 Figures: frames per second (best round) of each, views per second of the overlay frame (two
 views per frame; the target is 15+ per view), and the per-view cost of the overlay frame and of
 the bare arena relative to the bare robot scene (median of the paired rounds). All without
-multisampling, as the videos render (on Mesa llvmpipe 4x MSAA costs up to 4x).
+multisampling, as the videos render (on a software GL renderer 4x MSAA costs up to 4x).
 Then the same overlay frames, one per second of fire time as in a run's video, are encoded as
 H.264 and as mp4v: wall and CPU time (the encoder process included) per frame, KiB per frame.
 Run: ``python -m experiments.bench.render [--quick]``.

@@ -1,7 +1,7 @@
 """Sweep throughput and worker load on a real 2-process LocalCluster with the real episode.
 
 Figures: runs per minute and worker CPU use (CPU s / (wall s x workers)) on a short small-arena
-sweep; the load test of issue 9: peak resident memory (MB) of each worker after the first runs
+sweep; a load test: peak resident memory (MB) of each worker after the first runs
 and at the end of a longer small-arena sweep (200 runs; ``quick``: 16), which should be flat;
 the estimate of the full 340-run paper sweep from the mean time of paper-environment runs
 (not in ``quick``: a paper run is minutes of CPU).

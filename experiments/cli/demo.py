@@ -39,7 +39,7 @@ def main(args) -> int:
     result = run_episode(cfg, video=video, out_dir=out, progress=True, keep=holder)
     write_atomic(out / "config.toml", cfg.to_toml())
     ep = holder["episode"]
-    plot_trajectory(ep.env, ep.fire, ep.trajectory, out / "trajectory.png",
+    plot_trajectory(ep.env, ep.fire, ep.trajectory, out / "trajectory.png", cfg.run.safety_threshold,
                     title=f"{ep.env.name}: {cfg.run.strategy} {cfg.run.query_range:g} m, "
                           f"{'success' if result['success'] else result['end_reason']}")
     print_summary(result)

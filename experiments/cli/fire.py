@@ -5,6 +5,7 @@ import json
 import sys
 from pathlib import Path
 
+from experiments.config import RunSection
 from simulation.environment import by_name
 from simulation.fire.field import cache_path, fire_for
 from simulation.fire.figures import DEFAULT_TIMES_S, montage, snapshots
@@ -35,15 +36,16 @@ def main(args) -> int:
             raise ValueError(f"--times must be >= 0 s, got {t}")
     params = FireParams(wind=(float(args.wind[0]), float(args.wind[1])))
     field = fire_for(env, params, seed=args.seed, cache_dir=args.cache_dir, progress=not args.no_progress)
-    figures = fire_metrics(field, env)
+    threshold = RunSection().safety_threshold
+    figures = fire_metrics(field, env, threshold)
     figures["cache_file"] = str(cache_path(env, params, args.seed, args.cache_dir))
     if args.out is not None:
         try:
             args.out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise OSError(f"cannot create output folder {args.out}: {exc.strerror}") from None
-        paths = snapshots(field, env, args.out, times=args.times)
-        paths.append(montage(field, env, args.out / f"{env.name}-montage.png", times=args.times))
+        paths = snapshots(field, env, args.out, threshold, times=args.times)
+        paths.append(montage(field, env, args.out / f"{env.name}-montage.png", threshold, times=args.times))
         (args.out / f"{env.name}-metrics.json").write_text(json.dumps(figures, indent=2) + "\n")
         figures["images"] = [str(p) for p in paths]
     if args.json:

@@ -6,11 +6,18 @@ from __future__ import annotations
 from pathlib import Path
 
 
+from experiments.config import RANGELESS
 from experiments.study.tables import LABEL, METRIC
 from simulation.files import atomic_path
 
-COLOR = {"onboard": "#7f7f7f", "spatiotemporal": "#1f3b73", "border": "#8fb3e8"}
-FIGURES = {"travel_time": "fig5a_travel_time.png", "success": "fig5b_success_rate.png", "messages": "fig5c_messages.png"}
+COLOR = {"onboard": "#7f7f7f", "spatiotemporal": "#1f3b73", "border": "#8fb3e8", "ideal": "#d9a441",
+         "oracle": "#3a9e5f"}
+FIGURES = {"travel_time": "fig5a_travel_time.png", "safe_travel_time": "fig5a_safe_travel_time.png",
+           "success": "fig5b_success_rate.png", "messages": "fig5c_messages.png",
+           "transmissions": "fig5c_transmissions.png"}
+TITLES = {"travel_time": "(a) travel time (arrivals)", "safe_travel_time": "(a') travel time (safe arrivals)",
+          "success": "(b) success rate", "messages": "(c) messages passed toward the robot",
+          "transmissions": "(c') all radio transmissions"}
 
 
 def plot(table: list[dict], metric: str, path: Path) -> None:
@@ -29,7 +36,7 @@ def plot(table: list[dict], metric: str, path: Path) -> None:
     seen = set()
     for i, cat in enumerate(cats):
         for t in (x for x in table if x["range"] == cat):
-            if t["strategy"] == "onboard":
+            if t["strategy"] in RANGELESS:
                 x = i
             else:
                 x = i + (-width / 2 if t["strategy"] == "spatiotemporal" else width / 2)
@@ -39,14 +46,14 @@ def plot(table: list[dict], metric: str, path: Path) -> None:
             seen.add(t["strategy"])
             ax.bar(x, t["mean"], width, yerr=t["spread"], color=COLOR[t["strategy"]], label=label,
                    capsize=3, edgecolor="black", linewidth=0.5)
-    ax.set_xticks(range(len(cats)), ["on-board" if c == "onboard" else c for c in cats])
+    ax.set_xticks(range(len(cats)), [{"onboard": "on-board", "ideal": "ideal", "oracle": "oracle"}.get(c, c) for c in cats])
     ax.set_xlabel("query range (m)")
     ax.set_ylabel(METRIC[metric][0])
     if metric == "success":
         ax.set_ylim(0, 1.05)
     if seen:
         ax.legend(frameon=False)
-    ax.set_title({"travel_time": "(a) travel time", "success": "(b) success rate", "messages": "(c) messages sent"}[metric])
+    ax.set_title(TITLES[metric])
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Iterable
 
-from experiments.config import STRATEGIES, RunConfig
+from experiments.config import RANGELESS, STRATEGIES, RunConfig
 from experiments.jsonio import dumps
 
 PAPER_ENVS = tuple(str(i) for i in range(10))
@@ -42,7 +42,7 @@ def run_key(cfg: dict, tags: dict) -> str:
     env_part = f"env{int(env):04d}" if str(env).isdigit() else f"env-{env}"
     parts = [tags["fault"]] if tags.get("fault") else []
     parts += [env_part, f"rm{cfg['roadmap']['seed']}", run["strategy"]]
-    if run["strategy"] != "onboard":
+    if run["strategy"] not in RANGELESS:
         r = run["query_range"]
         parts.append("rglobal" if math.isinf(r) else f"r{r:07.2f}")
     digest = hashlib.sha256(dumps(cfg).encode()).hexdigest()[:10]
@@ -53,7 +53,8 @@ def run_key(cfg: dict, tags: dict) -> str:
 def grid(envs: Iterable[str] = PAPER_ENVS, roadmaps: int = PAPER_ROADMAPS,
          strategies: Iterable[str] = STRATEGIES, ranges: Iterable[float] = PAPER_RANGES,
          base: RunConfig | None = None, overrides: Iterable[str] = (), tags: dict | None = None) -> list[Job]:
-    """The runs of a sweep, environment by environment (on-board once per roadmap, not per range).
+    """The runs of a sweep, environment by environment (a strategy without queries, ``RANGELESS``,
+    once per roadmap, not per range).
 
     ``base``: the config every run starts from (default ``RunConfig.default()``); ``overrides``:
     extra ``section.key=value`` strings applied to every run; ``tags``: extra labels for each row.
@@ -68,13 +69,13 @@ def grid(envs: Iterable[str] = PAPER_ENVS, roadmaps: int = PAPER_ROADMAPS,
     for env in envs:
         for rm in range(roadmaps):
             for strategy in strategies:
-                for r in (ranges if strategy != "onboard" else (None,)):
+                for r in (ranges if strategy not in RANGELESS else (None,)):
                     run = {"env": str(env), "strategy": strategy}
                     if r is not None:
                         run["query_range"] = float(r)
                     cfg = base.replace("run", **run).replace("roadmap", seed=rm).to_dict()
                     t = {"env": str(env), "roadmap": rm, "strategy": strategy,
-                         "range": "onboard" if r is None else range_label(r), **(tags or {})}
+                         "range": strategy if r is None else range_label(r), **(tags or {})}
                     jobs.append(Job(run_key(cfg, t), cfg, t))
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
@@ -82,7 +83,7 @@ def grid(envs: Iterable[str] = PAPER_ENVS, roadmaps: int = PAPER_ROADMAPS,
     return jobs
 
 
-#: The fault matrix of ``--preset faults`` (issue 9): (name, overrides, what it tests). Mote
+#: The fault matrix of ``--preset faults``: (name, overrides, what it tests). Mote
 #: failures strike at ``network.failure_time``; if the config leaves it at inf (never), the preset
 #: uses ``FAULT_TIME`` = 500 s, 100 s after the robot sets off, so trees break mid-run.
 FAULTS: tuple[tuple[str, tuple[str, ...], str], ...] = (

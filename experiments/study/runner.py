@@ -66,7 +66,10 @@ def run_cached(cfg: RunConfig) -> dict:
 def prepare_fire(config: dict) -> str:
     """Task: compute (or load) the fire of ``config``'s environment; fills disk cache and memo."""
     try:
-        worker_fire(RunConfig.from_dict(config))
+        from experiments.bound import oracle_arrival
+
+        cfg = RunConfig.from_dict(config)
+        oracle_arrival(cfg, worker_fire(cfg))  # cached: the runs of this set-up only read it
         return "ok"
     except Exception as exc:  # the runs of this environment will record the error themselves
         return f"{type(exc).__name__}: {exc}"

@@ -1,8 +1,11 @@
 """The tables behind Figure 5, from the rows of a results file.
 
-Statistics: travel time is over runs that reached the goal (s); success rate over completed
-runs, spread = binomial standard error; messages = messages sent in the network per run, spread
-= standard deviation. Failed runs (software errors) are counted but enter no mean.
+Statistics: travel time is over runs that reached the goal (s), safe or not, as the paper's
+Figure 5a; safe travel time over the successful runs only; success rate over completed runs,
+spread = binomial standard error; messages = the paper's metric, messages passed toward the robot
+per run, and transmissions = every radio transmission (energy), spread = standard deviation.
+Failed runs (software errors) are counted but enter no mean. The strategies that issue no query
+(on-board only and the two references, ideal sensing and the oracle) are one category each.
 """
 from __future__ import annotations
 
@@ -10,13 +13,16 @@ import math
 
 import numpy as np
 
-from experiments.config import NETWORK_STRATEGIES
+from experiments.config import NETWORK_STRATEGIES, RANGELESS
 
-LABEL = {"onboard": "on-board only", "spatiotemporal": "spatiotemporal", "border": "border-response"}
+LABEL = {"onboard": "on-board only", "spatiotemporal": "spatiotemporal", "border": "border-response",
+         "ideal": "ideal sensing", "oracle": "oracle"}
 METRIC = {
     "travel_time": ("travel time to the goal (s)", "std"),
+    "safe_travel_time": ("travel time of safe arrivals (s)", "std"),
     "success": ("success rate", "s.e."),
-    "messages": ("messages sent", "std"),
+    "messages": ("messages passed toward the robot", "std"),
+    "transmissions": ("radio transmissions", "std"),
 }
 
 
@@ -25,18 +31,24 @@ def range_value(label: str) -> float:
 
 
 def categories(rows: list[dict]) -> list[str]:
-    """x-axis categories: ``onboard`` first, then the ranges present, ascending, global last."""
-    ranges = sorted({r["tags"]["range"] for r in rows if r["tags"]["range"] != "onboard"}, key=range_value)
-    return (["onboard"] if any(r["tags"]["range"] == "onboard" for r in rows) else []) + ranges
+    """x-axis categories: ``onboard`` first, then the ranges present, ascending, global last, then
+    the references (``ideal``, ``oracle``) present."""
+    present = {r["tags"]["range"] for r in rows}
+    ranges = sorted(present - set(RANGELESS), key=range_value)
+    return [c for c in ("onboard",) if c in present] + ranges + [c for c in RANGELESS[1:] if c in present]
 
 
 def run_values(rows: list[dict], metric: str) -> list[float]:
     ok = [r["result"] for r in rows if r["status"] == "ok"]
     if metric == "travel_time":
         return [float(x["travel_time_s"]) for x in ok if x.get("reached")]
+    if metric == "safe_travel_time":
+        return [float(x["travel_time_s"]) for x in ok if x.get("success")]
     if metric == "success":
         return [1.0 if x.get("success") else 0.0 for x in ok]
     if metric == "messages":
+        return [float(x.get("messages_passed", 0)) for x in ok]
+    if metric == "transmissions":
         return [float(x.get("messages_sent", 0)) for x in ok]
     if metric == "path_length":
         return [float(x["path_length_m"]) for x in ok if x.get("reached")]
@@ -73,7 +85,7 @@ def tables(rows: list[dict]) -> dict[str, list[dict]]:
     for metric, (_, spread) in METRIC.items():
         t = []
         for cat in categories(rows):
-            for strategy in (("onboard",) if cat == "onboard" else NETWORK_STRATEGIES):
+            for strategy in ((cat,) if cat in RANGELESS else NETWORK_STRATEGIES):
                 rs = g.get((strategy, cat), [])
                 if not rs:
                     continue
@@ -96,7 +108,7 @@ def table_markdown(table: list[dict], metric: str) -> str:
     digits = 2 if metric == "success" else 1
     lines = [f"| strategy | range (m) | mean {title} | n | {spread} | runs | failed |", "|---|---|---|---|---|---|---|"]
     for t in table:
-        rng = "-" if t["range"] == "onboard" else t["range"]
+        rng = "-" if t["range"] in RANGELESS else t["range"]
         lines.append(f"| {LABEL[t['strategy']]} | {rng} | {fmt(t['mean'], digits)} | {t['n']} | "
                      f"{fmt(t['spread'], digits)} | {t['runs']} | {t['failed']} |")
     return "\n".join(lines)

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simulation.environment import Environment
+from simulation.world import footprint_radius
 
 #: Arc length (m) of the window cut from a PRM plan around its sharpest vertex.
 PRM_WINDOW_M = 24.0
@@ -102,7 +103,7 @@ def prm_window(env_id: int, window: float = PRM_WINDOW_M) -> RefPath:
     from simulation.environment import generate
 
     env = generate(env_id)
-    collision = CollisionWorld.from_environment(env)
+    collision = CollisionWorld(env.obstacles, env.bounds, footprint_radius())
     roadmap = Roadmap.build(collision, RoadmapConfig(n_nodes=100, seed=env_id))
     motes = env.mote_array()
     planner = TemperaturePlanner(roadmap, collision, env.goal, motes, PlannerConfig())

@@ -122,6 +122,17 @@ class FireField:
         idx, w = self._weights(points, clamp)
         return self._eval(idx, w, t)
 
+    def sample_along(self, points: np.ndarray, times: np.ndarray, clamp: bool = True) -> np.ndarray:
+        """Temperatures (degC) at (N, 2) points (m), each at its own time (N,) s: what a robot
+        passing the points at those times meets. Times past the fire's end read its last frame."""
+        idx, w = self._weights(points, clamp)
+        t = np.clip(np.asarray(times, dtype=float).reshape(-1), 0.0, self.t_end)
+        k = np.minimum((t / self.dt).astype(np.int64), len(self.times) - 2)
+        a = ((t - self.times[k]) / self.dt)[:, None]
+        v0 = self._flat[k[:, None], idx]
+        v1 = self._flat[k[:, None] + 1, idx]
+        return self.ambient_c + ((v0 + a * (v1.astype(np.float64) - v0)) * w).sum(axis=1)
+
     def point(self, x: float, y: float, t: float) -> float:
         """Temperature (degC) at one point (m) and time (s): ``sample`` for a single point without
         array overhead (the episode reads the robot's base every control step)."""
@@ -293,9 +304,11 @@ def compute_field(env, params: FireParams = FireParams(), seed: int = 0, progres
                      meta={"env": env.name, "kind": "model", "seed": int(seed), "fuel_draw": int(run.draw)})
 
 
-def fire_for(env, params: FireParams = FireParams(), seed: int = 0, cache_dir: str | Path | None = None,
+def fire_for(env, params: FireParams = FireParams(), seed: int | None = None, cache_dir: str | Path | None = None,
              progress: bool = True) -> FireField:
     """The fire of ``env``: loaded from the cache if a valid file is there, else computed and stored.
+
+    ``seed``: the fire's seed (default ``params.seed``).
 
     Cache key: hash of env.to_dict(), params, seed and code version. A file that is corrupt,
     truncated or belongs to another key is recomputed and replaced. With ``params.source =
@@ -306,6 +319,7 @@ def fire_for(env, params: FireParams = FireParams(), seed: int = 0, cache_dir: s
         from simulation.fire.fds import fire_from_source
 
         return fire_from_source(env, params)
+    seed = params.seed if seed is None else seed
     path = cache_path(env, params, seed, cache_dir)
     key = cache_key(env, params, seed)
     if path.exists():

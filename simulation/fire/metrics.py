@@ -1,6 +1,6 @@
-"""Per-environment fire figures (issue 3's calibration criteria), from a FireField.
+"""Per-environment fire figures (calibration criteria of the fire model), from a FireField.
 
-Definitions (threshold 70 degC, SPEC section 4):
+Definitions (``threshold_c``, the danger threshold: 70 degC in SPEC section 4; the key names say 70):
 - ``frac_above_70_at_400s``: share of the arena's cells above 70 degC at 400 s (robot start).
 - ``max_hot_components`` / ``split_time_s``: connected parts (8-connected, at least
   ``min_part_m2``) of the region above 70 degC; the fire has split when there are two or more.
@@ -15,7 +15,6 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-THRESHOLD_C = 70.0
 EIGHT = np.ones((3, 3), bool)
 
 
@@ -46,7 +45,7 @@ def _branches_died(field, min_cells: int, merge: int, grow: int, window_s: float
     return died
 
 
-def fire_metrics(field, env, threshold_c: float = THRESHOLD_C, check_every_s: float = 10.0,
+def fire_metrics(field, env, threshold_c: float, check_every_s: float = 10.0,
                  min_part_m2: float = 4.0, reach_m: float = 2.0, window_s: float = 30.0, t_start: float = 400.0,
                  t_block_end: float = 1000.0) -> dict:
     """The figures above as one flat dict (floats, ints, bools, None when not applicable)."""

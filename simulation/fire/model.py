@@ -138,6 +138,8 @@ class FireParams:
     # where the fire comes from: "" = this model; "fds:PATH" = FDS output (a folder or its
     # _devc.csv), resampled onto this grid (cell) and frame times (frame_interval)
     source: str = ""
+    # the fire's own random stream (fuel texture and its redraws): SeedSequence(salt, env, seed)
+    seed: int = 0
 
     def __post_init__(self):
         positive = ("cell", "duration", "dt", "frame_interval", "heat_of_combustion", "bed_residence",
@@ -158,6 +160,8 @@ class FireParams:
                   "tc_emissivity"):
             if not 0 <= getattr(self, k) <= 1:
                 raise ValueError(f"fire.{k}: must lie in [0, 1], got {getattr(self, k)!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"fire.seed: must be an integer >= 0, got {self.seed!r}")
         if isinstance(self.hold_draws, bool) or not isinstance(self.hold_draws, int) or self.hold_draws < 1:
             raise ValueError(f"fire.hold_draws: must be a positive integer, got {self.hold_draws!r}")
         if not self.ignition_temp_c > self.ambient_c:
@@ -181,6 +185,7 @@ class FireParams:
         d["wind"] = list(self.wind)
         if not d["source"]:
             del d["source"]
+        del d["seed"]  # keyed on its own (``simulation.fire.field.cache_key``)
         return d
 
 

@@ -37,7 +37,8 @@ def synth_rows(rng: np.random.Generator, travel, success, messages, n_env=10, ro
                 res = {"reached": ok or bool(rng.random() < 0.5), "success": ok, "end_reason": "goal",
                        "travel_time_s": float(travel(strategy, x) + rng.normal(0, 5)),
                        "path_length_m": float(110 + rng.normal(0, 3)),
-                       "messages_sent": int(max(0, messages(strategy, x) + rng.normal(0, 20))),
+                       "messages_passed": int(max(0, messages(strategy, x) + rng.normal(0, 20))),
+                       "messages_sent": int(max(0, 1.3 * messages(strategy, x) + rng.normal(0, 20))),
                        "controller_busy_s": float(0.01 * messages(strategy, x))}
                 rows.append({"key": key, "status": "ok", "tags": tags, "config": {}, "result": res, "error": None})
     return rows

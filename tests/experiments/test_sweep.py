@@ -13,13 +13,15 @@ from experiments.jsonio import dumps
 from experiments.study.results import ResultsWriter, load_rows, read_rows, repair
 
 
-def test_default_grid_is_the_papers_340_runs():
+def test_default_grid_is_the_papers_340_runs_plus_the_references():
     jobs = grid.grid()
-    assert len(jobs) == 340 and len({j.key for j in jobs}) == 340
+    assert len(jobs) == 380 and len({j.key for j in jobs}) == 380
     by = {}
     for j in jobs:
         by.setdefault(j.tags["strategy"], []).append(j)
     assert len(by["onboard"]) == 20 and len(by["spatiotemporal"]) == 160 and len(by["border"]) == 160
+    assert len(by["ideal"]) == 20 and len(by["oracle"]) == 20  # once per roadmap, like on-board
+    assert {j.tags["range"] for s in ("onboard", "ideal", "oracle") for j in by[s]} == {"onboard", "ideal", "oracle"}
     assert {j.config["roadmap"]["seed"] for j in jobs} == {0, 1}
     assert {j.config["run"]["env"] for j in jobs} == {str(i) for i in range(10)}
     ranges = {j.config["run"]["query_range"] for j in by["border"]}

@@ -10,6 +10,8 @@ from planning.oracle import OracleConfig, SpaceTimeOracle, _touched, schedule_po
 from simulation.environment import Box
 from simulation.fire.field import FireField
 
+ROBOT_RADIUS = 0.3  # m, a disc robot for these tests (the Pioneer's comes from its MJCF)
+
 ARENA = (0.0, 0.0, 20.0, 10.0)
 CELL = 0.5
 START, GOAL = (2.0, 5.0), (18.0, 5.0)
@@ -45,7 +47,7 @@ def _wall(X, Y, t):
 
 def _oracle(temp, obstacles=(), cfg=CFG, t_start=0.0, goal=GOAL):
     fire = _field(temp)
-    return fire, SpaceTimeOracle(fire, CollisionWorld(obstacles, ARENA, margin=0.2), goal, cfg, t_start)
+    return fire, SpaceTimeOracle(fire, CollisionWorld(obstacles, ARENA, ROBOT_RADIUS, margin=0.2), goal, cfg, t_start)
 
 
 def _timings(path, depart, offsets=((0.0, 0.0),)):
@@ -217,7 +219,7 @@ def test_paper_environment_0_from_400_s():
 
     env = by_name("0")
     fire = fire_for(env, progress=False)
-    collision = CollisionWorld(env.obstacles, env.bounds, margin=0.2)
+    collision = CollisionWorld(env.obstacles, env.bounds, ROBOT_RADIUS, margin=0.2)
     oracle = SpaceTimeOracle(fire, collision, env.goal, OracleConfig(), t_start=400.0)
     res = oracle.plan((10.0, 10.0), 400.0)
     print(f"\nenvironment 0 from (10, 10) at 400 s: found {res.found} ({res.reason}), arrival {res.cost:.1f} s, "

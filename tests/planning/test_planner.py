@@ -9,6 +9,8 @@ from planning.search import shortest_path
 from planning.weights import EdgeCoverage, EdgeTemperatures, coverage_intervals, edge_points, edge_weights
 from simulation.environment import Box
 
+ROBOT_RADIUS = 0.3  # m, a disc robot for these tests (the Pioneer's comes from its MJCF)
+
 ARENA = (0.0, 0.0, 60.0, 60.0)
 
 
@@ -106,7 +108,7 @@ def test_dijkstra_agrees_with_networkx_on_random_graphs():
 # ------------------------------------------------------------------ planner
 @pytest.fixture(scope="module")
 def open_world():
-    world = CollisionWorld([Box(30.0, 45.0, 4.0, 4.0)], ARENA)
+    world = CollisionWorld([Box(30.0, 45.0, 4.0, 4.0)], ARENA, ROBOT_RADIUS)
     rm = Roadmap.build(world, RoadmapConfig(n_nodes=60, seed=4))
     motes = np.stack(np.meshgrid(np.arange(0, 61, 10.0), np.arange(0, 61, 10.0)), -1).reshape(-1, 2)
     return world, rm, motes
@@ -252,7 +254,7 @@ def test_onboard_memory_lattice():
 
 
 def test_wall_across_the_arena_gives_no_path():
-    world = CollisionWorld([Box(30.0, 30.0, 62.0, 2.0)], ARENA)
+    world = CollisionWorld([Box(30.0, 30.0, 62.0, 2.0)], ARENA, ROBOT_RADIUS)
     rm = Roadmap.build(world, RoadmapConfig(n_nodes=40, seed=1))
     pl = TemperaturePlanner(rm, world, (30.0, 55.0), np.array([[30.0, 10.0]]))
     res = pl.plan((30.0, 5.0))

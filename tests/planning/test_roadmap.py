@@ -7,6 +7,8 @@ from planning.collision import CollisionWorld
 from planning.roadmap import Roadmap, RoadmapConfig
 from simulation.environment import Box, generate
 
+ROBOT_RADIUS = 0.3  # m, a disc robot for these tests (the Pioneer's comes from its MJCF)
+
 
 def _fcl_disc_free(world: CollisionWorld, xy: np.ndarray) -> np.ndarray:
     """Independent check: an FCL sphere per point against every obstacle whose inflated box
@@ -30,7 +32,7 @@ def _fcl_disc_free(world: CollisionWorld, xy: np.ndarray) -> np.ndarray:
 @pytest.fixture(scope="module")
 def env_world():
     env = generate(0)
-    return env, CollisionWorld.from_environment(env)
+    return env, CollisionWorld(env.obstacles, env.bounds, ROBOT_RADIUS)
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +87,7 @@ def test_segment_check_matches_dense_sampling_near_obstacles():
 
 
 def test_no_obstacles_gives_4950_edges():
-    world = CollisionWorld([], (0.0, 0.0, 100.0, 100.0))
+    world = CollisionWorld([], (0.0, 0.0, 100.0, 100.0), ROBOT_RADIUS)
     rm = Roadmap.build(world, RoadmapConfig(n_nodes=100, seed=0))
     assert rm.nodes.shape == (100, 2) and len(rm.edges) == 4950
 
@@ -126,6 +128,6 @@ def test_config_validation_names_field(field, value):
 
 def test_collision_world_rejects_bad_arguments():
     with pytest.raises(ValueError, match="bounds"):
-        CollisionWorld([], (0, 0, -1, 1))
+        CollisionWorld([], (0, 0, -1, 1), ROBOT_RADIUS)
     with pytest.raises(ValueError, match="robot_radius"):
         CollisionWorld([], (0, 0, 1, 1), robot_radius=0)

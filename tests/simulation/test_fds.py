@@ -291,7 +291,7 @@ def test_export_bad_input_writes_nothing(tmp_path, env, kw, says):
 def test_source_parameter():
     assert "source" not in FireParams().to_dict()
     names = {f.name for f in dataclasses.fields(FireParams)}
-    assert set(FireParams().to_dict()) == names - {"source"}  # the built-in model's key is as before
+    assert set(FireParams().to_dict()) == names - {"source", "seed"}  # the seed is keyed on its own
     env = by_name("0")
     assert cache_key(env, FireParams(source=""), 0) == cache_key(env, FireParams(), 0)
     assert FireParams(source="fds:/x").to_dict()["source"] == "fds:/x"

@@ -224,13 +224,13 @@ def test_hot_zone_arena_is_static(tmp_path):
         assert np.allclose(f.sample(np.array([[-0.5, 0.5], [-0.7, 2.7]]), t), 20.0)
     corners = np.array([[z.cx - 0.5, z.cy - 0.5], [z.cx + 0.5, z.cy + 0.5]])
     assert np.all(f.sample(corners, 500.0) > 70.0)  # the corner motes report high temperature
-    m = fire_metrics(f, env)
+    m = fire_metrics(f, env, 70.0)
     assert 0 < m["frac_above_70_at_400s"] < 0.3
 
 
 def test_metrics_small_env(fire):
     env, f = fire
-    m = fire_metrics(f, env)
+    m = fire_metrics(f, env, 70.0)
     assert 0.0 < m["frac_above_70_at_400s"] <= 1.0 or m["frac_above_70_at_400s"] == 0.0
     assert m["burnt_fraction_end"] == pytest.approx(f.burnt_fraction(f.t_end))
     assert isinstance(m["diagonal_blocked_400_1000"], bool)

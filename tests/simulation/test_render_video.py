@@ -212,6 +212,7 @@ def _arena_episode(**run):
     from experiments.config import RunConfig
     from experiments.episode import Episode
 
+    run.setdefault("robot_limit_c", 1.0e6)  # the arena's danger square is a reported heat, not a fire
     return Episode(RunConfig.default().replace("run", env="real-robot-arena", **run))
 
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from experiments.config import NETWORK_STRATEGIES
+from experiments.config import NETWORK_STRATEGIES, RANGELESS
 from experiments.study.tables import LABEL, categories, fmt, groups, range_value, run_values
 
 ALPHA = 0.05
@@ -62,7 +62,7 @@ class _Data:
     def __init__(self, rows):
         self.g = groups(rows)
         self.cats = categories(rows)
-        self.ranges = [c for c in self.cats if c != "onboard"]
+        self.ranges = [c for c in self.cats if c not in RANGELESS]
 
     def v(self, strategy, cat, metric):
         return run_values(self.g.get((strategy, cat), []), metric)
@@ -285,7 +285,86 @@ def _s_recommendation(d: _Data) -> dict:
     return {"measured": measured, "verdict": verdict, "reason": reason}
 
 
+#: What the abstract's "a small fraction" of the global query's cost is taken to mean.
+SMALL_FRACTION = 1.0 / 3.0
+
+
+def _s_abstract_network_better(d: _Data) -> dict:
+    ob = d.v("onboard", "onboard", "success")
+    net = [x for s in NETWORK_STRATEGIES for x in d.pooled(s, "success")]
+    if not ob or not net:
+        return {"measured": "-", "verdict": "not measured", "reason": "needs on-board and network runs"}
+    p = _fisher_p(net, ob, "greater")
+    per = {s: _mean(d.pooled(s, "success")) for s in NETWORK_STRATEGIES if d.pooled(s, "success")}
+    measured = (f"success with the network (both strategies, all ranges) {_mean(net):.2f} (n {len(net)}) vs "
+                f"on-board only {_mean(ob):.2f} (n {len(ob)}), Fisher one-sided p {_p(p)}; "
+                + ", ".join(f"{LABEL[s]} {v:.2f}" for s, v in per.items()))
+    better_each = all(v > _mean(ob) for v in per.values())
+    verdict = _verdict(p < ALPHA and better_each, _mean(net) > _mean(ob))
+    reason = ("the network shows the fire beyond the ring's 1 m, so routes avoid it before the robot is close"
+              if verdict == "agrees" else
+              "better on average but not significantly at this n: see the failure causes (where the oracle and ideal "
+              "sensing also fail, no sensing could help)" if verdict == "partly" else
+              "the network's extra knowledge did not turn into more safe arrivals")
+    return {"measured": measured, "verdict": verdict, "reason": reason}
+
+
+def _s_abstract_tradeoff(d: _Data) -> dict:
+    if len(d.ranges) < 3:
+        return {"measured": f"{len(d.ranges)} query ranges", "verdict": "not measured", "reason": "fewer than 3 ranges"}
+    parts, cost_up, perf_up = [], [], []
+    for s in NETWORK_STRATEGIES:
+        xm, ym = d.by_range(s, "messages")
+        xs, ys = d.by_range(s, "success")
+        rm, pm = _spearman(xm, ym)
+        rs, ps = _spearman(xs, ys)
+        if math.isnan(rm):
+            continue
+        cost_up.append(rm > 0 and pm < ALPHA)
+        perf_up.append(not math.isnan(rs) and rs > 0 and ps < ALPHA)
+        parts.append(f"{LABEL[s]}: messages vs range Spearman {rm:+.2f} (p {_p(pm)}), success vs range "
+                     f"{rs:+.2f} (p {_p(ps)})")
+    if not cost_up:
+        return {"measured": "-", "verdict": "not measured", "reason": "no network runs"}
+    verdict = _verdict(all(cost_up) and all(perf_up), any(cost_up) and any(perf_up) or all(cost_up))
+    reason = ("a larger query area costs more messages and buys more safe arrivals" if verdict == "agrees" else
+              "the cost grows with the area but the success does not grow significantly with it" if all(cost_up) else
+              "neither cost nor success follows the query area consistently")
+    return {"measured": "; ".join(parts), "verdict": verdict, "reason": reason}
+
+
+def _s_abstract_border_fraction(d: _Data) -> dict:
+    cands = [(s, c) for s in NETWORK_STRATEGIES for c in d.ranges if d.v(s, c, "success")]
+    border = [k for k in cands if k[0] == "border"]
+    glob = d.v("spatiotemporal", "global", "messages")
+    if not border or not glob:
+        return {"measured": "-", "verdict": "not measured", "reason": "needs border-response runs and global spatiotemporal runs"}
+    rate = {k: _mean(d.v(*k, "success")) for k in cands}
+    msgs = {k: _mean(d.v(*k, "messages")) or 0.0 for k in cands}
+    best_k = max(cands, key=lambda k: (rate[k], -msgs[k]))
+    as_safe = [k for k in border if k == best_k or _fisher_p(d.v(*k, "success"), d.v(*best_k, "success"), "less") >= ALPHA]
+    pick = min(as_safe or border, key=lambda k: (msgs[k], -rate[k]))
+    frac = msgs[pick] / _mean(glob) if _mean(glob) else math.nan
+    small = frac <= SMALL_FRACTION
+    measured = (f"best success {rate[best_k]:.2f} ({LABEL[best_k[0]]} {_at(best_k[1])}); the cheapest border-response "
+                f"setting {'as safe as that' if as_safe else '(none as safe)'}: {_at(pick[1])}, success "
+                f"{rate[pick]:.2f}, {fmt(msgs[pick], 0)} messages passed = {100 * frac:.0f} % of global "
+                f"spatiotemporal's {fmt(_mean(glob), 0)} (small: at most {100 * SMALL_FRACTION:.0f} %)")
+    verdict = _verdict(bool(as_safe) and small, bool(as_safe) or frac < 1)
+    reason = ("in-network processing keeps quiet motes' data local" if verdict == "agrees" else
+              "as safe, but the quiet motes' liveness messages (needed so the robot does not plan them as dangerous "
+              "under packet loss) keep the cost above a small fraction" if as_safe else
+              "border-response is significantly less safe than the best setting")
+    return {"measured": measured, "verdict": verdict, "reason": reason}
+
+
 STATEMENTS = (
+    ("Abstract (1): sensor network queries give significantly better navigation than on-board sensors.",
+     _s_abstract_network_better),
+    ("Abstract (2): the local query's area trades communication cost against navigation performance.",
+     _s_abstract_tradeoff),
+    ("Abstract (3): border-response reaches the best navigation at a small fraction of the global "
+     "spatiotemporal query's cost.", _s_abstract_border_fraction),
     ("(a) Travel time falls as the query range grows, for both strategies.", _s_travel_falls),
     ("(a) Little change in travel time past 50 m.", _s_travel_flat_past_50),
     ("(a) On-board-only robots arrive fast, because distance dominates their edge weights.", _s_onboard_fast),

@@ -18,8 +18,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from experiments.study.claims import _mean, statements
-from experiments.study.figures import FIGURES, plot
-from experiments.study.tables import fmt, table_markdown, tables
+from experiments.study.figures import CAUSES_FIGURE, FIGURES, plot, plot_causes
+from experiments.study.tables import (cause_markdown, cause_table, env_order, fmt, gap_markdown, gap_table,
+                                      table_markdown, tables)
 from simulation.files import write_atomic
 
 
@@ -69,14 +70,31 @@ def render(rows: list[dict], source: str = "results.jsonl") -> tuple[str, dict[s
            f"{len(rows)} runs from `{source}`, {failed} failed (software errors; counted, not averaged).", ""]
     tabs = tables(plain) if plain else {}
     if plain:
-        envs = sorted({r["tags"]["env"] for r in plain}, key=lambda e: (not e.isdigit(), int(e) if e.isdigit() else 0, e))
+        envs = sorted({r["tags"]["env"] for r in plain}, key=env_order)
+        thr = next((r["config"]["run"]["safety_threshold"] for r in plain if r.get("config", {}).get("run")), 70.0)
         out += [f"Environments: {', '.join(envs)}; roadmaps per environment: "
                 f"{len({r['tags']['roadmap'] for r in plain})}.", "",
-                "Travel time is over runs that reached the goal; success = reached the goal with the base "
-                "always below 70 degC; spread: std for times and messages, binomial standard error for rates.", ""]
-        for metric, heading in (("travel_time", "Figure 5a: travel time"), ("success", "Figure 5b: success rate"),
-                                ("messages", "Figure 5c: messages sent")):
-            out += [f"## {heading}", "", f"![{heading}]({FIGURES[metric]})", "", table_markdown(tabs[metric], metric), ""]
+                "Travel time is over runs that reached the goal, safe or not (as the paper's Figure 5a), and "
+                f"apart over safe arrivals; success = reached the goal with the base always below {thr:g} degC; "
+                "messages = the paper's metric, messages passed toward the robot, and apart every radio "
+                "transmission (energy); spread: std for times and messages, binomial standard error and "
+                "95 % Wilson interval for rates. The references: ideal sensing (the paper's planner fed the "
+                "true field at every mote site, no network) and the oracle (the true field in space and time, "
+                "waiting allowed).", ""]
+        sections = (("Figure 5a: travel time", ("travel_time", "safe_travel_time")),
+                    ("Figure 5b: success rate, and why runs failed", ("success",)),
+                    ("Figure 5c: messages", ("messages", "transmissions")))
+        for heading, metrics in sections:
+            out += [f"## {heading}", ""]
+            for metric in metrics:
+                out += [f"![{metric}]({FIGURES[metric]})", "", table_markdown(tabs[metric], metric), ""]
+            if metrics == ("success",):
+                out += [f"![causes]({CAUSES_FIGURE})", "", "Why each run ended (counts; `destroyed`: the robot's base "
+                        "reached its limit, a subset of the hot causes):", "", cause_markdown(cause_table(plain)), ""]
+        out += ["## Where the gap is, per environment", "",
+                "Successes out of runs (all ranges pooled). `safe route existed`: the oracle, searched without "
+                "margins, found a safe timed route from the start; where it did not, no strategy could succeed.", "",
+                gap_markdown(gap_table(plain)), ""]
         out += ["## The paper's statements (SPEC section 6) against these runs", "",
                 "Verdicts are computed from the rows above (alpha = 0.05); nothing was tuned to agree.", ""]
         for s in statements(plain):
@@ -104,6 +122,10 @@ def write_report(out_dir: str | Path, rows: list[dict] | None = None) -> list[Pa
         if table:
             plot(table, metric, out / FIGURES[metric])
             written.append(out / FIGURES[metric])
+    causes = cause_table([r for r in rows if not r["tags"].get("fault")])
+    if causes:
+        plot_causes(causes, out / CAUSES_FIGURE)
+        written.append(out / CAUSES_FIGURE)
     write_atomic(out / "report.md", text)
     written.append(out / "report.md")
     return written

@@ -65,9 +65,19 @@ def _stats(values: list[float], spread: str) -> dict:
     mean = float(a.mean())
     if spread == "s.e.":
         s = math.sqrt(mean * (1 - mean) / n)
-    else:
-        s = float(a.std(ddof=1)) if n > 1 else 0.0
+        return {"mean": mean, "n": n, "spread": s, "ci95": wilson(int(round(a.sum())), n)}
+    s = float(a.std(ddof=1)) if n > 1 else 0.0
     return {"mean": mean, "n": n, "spread": s}
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95 % Wilson score interval of a rate of ``k`` successes in ``n`` runs."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
 
 
 def groups(rows: list[dict]) -> dict[tuple[str, str], list[dict]]:
@@ -106,11 +116,75 @@ def fmt(v, digits=1) -> str:
 def table_markdown(table: list[dict], metric: str) -> str:
     title, spread = METRIC[metric]
     digits = 2 if metric == "success" else 1
-    lines = [f"| strategy | range (m) | mean {title} | n | {spread} | runs | failed |", "|---|---|---|---|---|---|---|"]
+    ci = spread == "s.e."
+    lines = [f"| strategy | range (m) | mean {title} | n | {spread} |{' 95 % CI |' if ci else ''} runs | failed |",
+             "|---|---|---|---|---|" + ("---|" if ci else "") + "---|---|"]
     for t in table:
         rng = "-" if t["range"] in RANGELESS else t["range"]
+        interval = f" {t['ci95'][0]:.2f}-{t['ci95'][1]:.2f} |" if ci and t.get("ci95") else (" - |" if ci else "")
         lines.append(f"| {LABEL[t['strategy']]} | {rng} | {fmt(t['mean'], digits)} | {t['n']} | "
-                     f"{fmt(t['spread'], digits)} | {t['runs']} | {t['failed']} |")
+                     f"{fmt(t['spread'], digits)} |{interval} {t['runs']} | {t['failed']} |")
+    return "\n".join(lines)
+
+
+def env_order(e: str):
+    return (not e.isdigit(), int(e) if e.isdigit() else 0, e)
+
+
+def gap_table(rows: list[dict]) -> list[dict]:
+    """Per environment: whether a safe route existed (the oracle bound) and each strategy's
+    successes out of its runs (all ranges pooled)."""
+    out = []
+    for env in sorted({r["tags"]["env"] for r in rows}, key=env_order):
+        rs = [r for r in rows if r["tags"]["env"] == env and r["status"] == "ok"]
+        existed = {r["result"].get("safe_route_existed") for r in rs} - {None}
+        line = {"env": env, "safe_route": None if not existed else bool(existed.pop())}
+        for s in (*RANGELESS, *NETWORK_STRATEGIES):
+            mine = [r for r in rs if r["tags"]["strategy"] == s]
+            line[s] = (sum(bool(r["result"].get("success")) for r in mine), len(mine))
+        out.append(line)
+    return out
+
+
+def gap_markdown(table: list[dict]) -> str:
+    order = ("oracle", "ideal", "onboard", *NETWORK_STRATEGIES)
+    lines = ["| env | safe route existed | " + " | ".join(LABEL[s] for s in order) + " |",
+             "|---|---|" + "---|" * len(order)]
+    for t in table:
+        sr = "-" if t["safe_route"] is None else ("yes" if t["safe_route"] else "no")
+        cells = [f"{t[s][0]}/{t[s][1]}" if t[s][1] else "-" for s in order]
+        lines.append(f"| {t['env']} | {sr} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def cause_table(rows: list[dict]) -> list[dict]:
+    """Per (strategy, range) category: how many runs ended for each cause, and how many robots burned."""
+    from experiments.episode import CAUSES
+
+    out = []
+    g = groups(rows)
+    for cat in categories(rows):
+        for strategy in ((cat,) if cat in RANGELESS else NETWORK_STRATEGIES):
+            rs = [r["result"] for r in g.get((strategy, cat), []) if r["status"] == "ok"]
+            if not rs:
+                continue
+            line = {"strategy": strategy, "range": cat, "runs": len(rs),
+                    "destroyed": sum(r.get("end_reason") == "destroyed" for r in rs)}
+            for c in CAUSES:
+                line[c] = sum(r.get("cause") == c for r in rs)
+            out.append(line)
+    return out
+
+
+def cause_markdown(table: list[dict]) -> str:
+    from experiments.episode import CAUSES
+
+    lines = ["| strategy | range (m) | runs | " + " | ".join(c.replace("_", " ") for c in CAUSES) + " | destroyed |",
+             "|---|---|---|" + "---|" * (len(CAUSES) + 1)]
+    for t in table:
+        rng = "-" if t["range"] in RANGELESS else t["range"]
+        lines.append(f"| {LABEL[t['strategy']]} | {rng} | {t['runs']} | " + " | ".join(str(t[c]) for c in CAUSES)
+                     + f" | {t['destroyed']} |")
     return "\n".join(lines)
 
 

@@ -34,7 +34,9 @@ def synth_rows(rng: np.random.Generator, travel, success, messages, n_env=10, ro
                                  "error": {"type": "RuntimeError", "message": "boom", "where": "run", "traceback": ""}})
                     continue
                 ok = bool(rng.random() < success(strategy, x))
+                cause = "success" if ok else ("believed_safe", "knowingly_hot", "stalled")[int(rng.integers(3))]
                 res = {"reached": ok or bool(rng.random() < 0.5), "success": ok, "end_reason": "goal",
+                       "cause": cause, "safe_route_existed": env != 3,
                        "travel_time_s": float(travel(strategy, x) + rng.normal(0, 5)),
                        "path_length_m": float(110 + rng.normal(0, 3)),
                        "messages_passed": int(max(0, messages(strategy, x) + rng.normal(0, 20))),
@@ -114,7 +116,7 @@ def test_report_from_file_equals_report_from_rows(tmp_path):
         for i in rng.permutation(len(rows)):  # completion order must not matter
             w.append(rows[i])
     written = report.write_report(tmp_path)
-    assert {p.name for p in written} == {*figures.FIGURES.values(), "report.md"}
+    assert {p.name for p in written} == {*figures.FIGURES.values(), figures.CAUSES_FIGURE, "report.md"}
     for name in figures.FIGURES.values():
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
@@ -157,3 +159,29 @@ def test_partial_grids_are_not_measured_rather_than_judged(keep, tmp_path):
     assert find(rows, "(c) Border-response sends")["verdict"] == "not measured"
     report.write_report(tmp_path, rows)
     assert (tmp_path / "report.md").exists()
+
+
+def test_cause_table_counts_every_completed_run_once():
+    rows = paperlike(np.random.default_rng(6), fail_every=19)
+    t = tables.cause_table(rows)
+    from experiments.episode import CAUSES
+
+    for line in t:
+        done = [r for r in rows if r["status"] == "ok" and r["tags"]["strategy"] == line["strategy"]
+                and r["tags"]["range"] == line["range"]]
+        assert sum(line[c] for c in CAUSES) == line["runs"] == len(done)
+        assert line["success"] == sum(r["result"]["success"] for r in done)
+    gap = {g["env"]: g for g in tables.gap_table(rows)}
+    assert gap["3"]["safe_route"] is False and gap["0"]["safe_route"] is True
+    assert sum(g["border"][1] for g in gap.values()) == sum(1 for r in rows if r["status"] == "ok"
+                                                          and r["tags"]["strategy"] == "border")
+
+
+def test_abstract_claim_3_needs_a_small_fraction_of_global_messages():
+    agree = find(paperlike(np.random.default_rng(7)), "Abstract (3)")
+    assert agree["verdict"] == "agrees", agree  # border at 50 m: 400 vs 40 x 100 m-equivalent global
+    costly = synth_rows(np.random.default_rng(7), travel=lambda s, x: 400,
+                        success=lambda s, x: 0.3 if s == "onboard" else 0.9,
+                        messages=lambda s, x: 0 if s == "onboard" else (1000 if s == "spatiotemporal" else 900))
+    v = find(costly, "Abstract (3)")
+    assert v["verdict"] == "partly" and "small: at most 33 %" in v["measured"], v

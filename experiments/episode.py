@@ -496,12 +496,12 @@ def _to_next_wait(path: np.ndarray) -> np.ndarray:
 
 
 def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = False, fire=None,
-                keep: dict | None = None, bound: bool = True) -> dict:
+                keep: dict | None = None, bound: bool = True, video_views: str = "both") -> dict:
     """Run one episode; write result.json and trajectory.npz to ``out_dir`` if given.
 
-    ``video``: a path for the run's MP4 (the result then names its ``video_codec``). ``keep``, if
-    given, receives the finished ``Episode`` under ``"episode"`` (for pictures). ``bound``: see
-    ``Episode``.
+    ``video``: a path for the run's MP4 (the result then names its ``video_codec``), with
+    ``video_views`` ('both', 'overview' or 'chase'). ``keep``, if given, receives the finished
+    ``Episode`` under ``"episode"`` (for pictures). ``bound``: see ``Episode``.
     """
     ep = Episode(cfg, fire=fire, bound=bound)
     if keep is not None:
@@ -510,7 +510,7 @@ def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = Fa
     if video is not None:
         from simulation.render import EpisodeVideo
 
-        recorder = EpisodeVideo(ep, video, progress=False)  # the episode's own bar shows progress
+        recorder = EpisodeVideo(ep, video, views=video_views, progress=False)  # the episode's bar shows progress
     try:
         result = ep.run(video=recorder, progress=progress)
     finally:

@@ -184,3 +184,47 @@ class VideoWriter:
             self.close()
         else:
             self.abort()
+
+
+def read_frames(path: str | Path):
+    """Yield the (height, width, 3) uint8 RGB frames of an MP4 (through imageio-ffmpeg's ffmpeg
+    when installed, else OpenCV)."""
+    path = Path(path)
+    if h264_available():
+        import imageio_ffmpeg
+
+        reader = imageio_ffmpeg.read_frames(str(path))
+        meta = next(reader)
+        w, h = meta["size"]
+        for buf in reader:
+            yield np.frombuffer(buf, np.uint8).reshape(h, w, 3)
+        return
+    cap = cv2.VideoCapture(str(path))
+    try:
+        while True:
+            ok, bgr = cap.read()
+            if not ok:
+                return
+            yield cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    finally:
+        cap.release()
+
+
+def side_by_side(paths, out: str | Path, fps: float, codec: str = AUTO) -> VideoWriter:
+    """One video of ``paths``' videos next to each other, left to right, frame by frame; a video that
+    ends first holds its last frame. Returns the closed writer (its ``codec``, ``frames``)."""
+    readers = [read_frames(p) for p in paths]
+    current = [next(r, None) for r in readers]
+    if any(f is None for f in current):
+        raise ValueError(f"side by side: {paths[[f is None for f in current].index(True)]} has no frames")
+    h = max(f.shape[0] for f in current)
+    w = sum(f.shape[1] for f in current)
+    with VideoWriter(out, fps, (w, h), codec) as writer:
+        while True:
+            row = [np.pad(f, ((0, h - f.shape[0]), (0, 0), (0, 0))) for f in current]
+            writer.write(np.ascontiguousarray(np.hstack(row)))
+            nxt = [next(r, None) for r in readers]
+            if all(f is None for f in nxt):
+                break
+            current = [c if n is None else n for c, n in zip(current, nxt)]
+    return writer

@@ -121,3 +121,14 @@ def test_subprocess_error_has_no_traceback():
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_demo_runs_both_halves_on_a_short_horizon(tmp_path, capsys):
+    from experiments.cli import main
+
+    out = tmp_path / "demo"
+    assert main(["demo", "--no-video", "--out", str(out), "--set", "run.end_time=420"]) == 0
+    for half in ("onboard", "border"):
+        assert (out / half / "result.json").is_file() and (out / half / "trajectory.png").is_file()
+    text = capsys.readouterr().out
+    assert "## on-board sensing only" in text and "## border at 50 m" in text

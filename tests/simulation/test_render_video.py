@@ -291,3 +291,25 @@ def test_episode_video_mp4v_when_asked(tmp_path):
         rec.close()
     frames, meta = read_video(tmp_path / "v.mp4")
     assert rec.codec == "mp4v" and meta["codec"] == "mpeg4" and len(frames) == rec.frames >= 2
+
+
+def test_side_by_side_holds_the_shorter_video_on_its_last_frame(tmp_path):
+    from simulation.render.video import read_frames, side_by_side
+
+    paths = []
+    for n, colour in ((3, (200, 0, 0)), (5, (0, 0, 200))):
+        with VideoWriter(tmp_path / f"{n}.mp4", 5, (32, 16)) as w:
+            for k in range(n):
+                frame = np.zeros((16, 32, 3), np.uint8)
+                frame[:, :] = colour
+                frame[:, : 4 * (k + 1)] = 255  # a white bar that grows frame by frame
+                w.write(frame)
+        paths.append(tmp_path / f"{n}.mp4")
+    out = side_by_side(paths, tmp_path / "both.mp4", fps=5)
+    frames = list(read_frames(tmp_path / "both.mp4"))
+    assert out.frames == len(frames) == 5 and frames[0].shape == (16, 64, 3)
+    left_bar = [int((f[8, :32, 1] > 200).sum()) for f in frames]  # white columns in the left half
+    right_bar = [int((f[8, 32:, 1] > 200).sum()) for f in frames]
+    assert right_bar == sorted(right_bar) and right_bar[-1] > right_bar[0]
+    assert left_bar[2] == left_bar[3] == left_bar[4] > left_bar[0]  # held after its third frame
+    assert frames[-1][8, 20, 0] > 150 and frames[-1][8, 52, 2] > 150  # red left, blue right

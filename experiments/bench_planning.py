@@ -3,10 +3,17 @@
 A replan is: a fresh set of mote readings (values and statuses), the 16 ring readings at the
 robot's current position, then ``TemperaturePlanner.plan`` (connect the position, all edge
 weights, Dijkstra). The baseline does the same work with a Python loop over edges, computing each
-edge's 100 points and their covering means with numpy, then the same Dijkstra.
+edge's 100 points and their covering means with numpy, then the same Dijkstra. The replan is
+timed in its parts (readings in; edge temperatures and weights; cheapest routes to the goal;
+start connection and path), which sum to one ``plan`` call. Two workloads: every mote's reading
+changes at every replan ("all"), or five motes' do ("few", as between two replans of an episode).
+On the 10,000-node roadmap the loop would take minutes, so the costs are checked against a
+planner built from scratch on the same readings instead.
 """
 from __future__ import annotations
 
+import cProfile
+import pstats
 import sys
 import time
 
@@ -20,6 +27,7 @@ from planning.weights import edge_points, edge_weights
 from simulation.environment import generate
 
 RING = np.column_stack([np.cos(np.arange(16) * np.pi / 8), np.sin(np.arange(16) * np.pi / 8)])
+PARTS = ("readings", "temperatures", "search", "start")
 
 
 def _readings(rng, motes, step):
@@ -46,34 +54,86 @@ def _baseline_plan(pl: TemperaturePlanner, p: np.ndarray) -> float:
     return shortest_path(src + 1, edges, w, src, pl.goal_index)[1]
 
 
-def _replan_case(world, env, cfg: RoadmapConfig, n_fast: int, n_slow: int, label: str) -> dict:
-    rm = Roadmap.build(world, cfg)
-    pl = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
+def _workload(env, n: int, changes: str):
+    """The replans' inputs, step by step: (mote temps, statuses, ring readings, position)."""
     rng = np.random.default_rng(0)
     motes = env.mote_array()
     heading = np.subtract(env.goal, env.start) / np.hypot(*np.subtract(env.goal, env.start))
-    fast, slow, agree = [], [], True
-    for step in tqdm(range(n_fast), desc=f"replan {label}", file=sys.stderr, leave=False):
+    temps, status = _readings(rng, motes, 0)
+    for step in range(n):
         p = np.asarray(env.start) + step * 0.5 * heading  # 0.5 m per replan: new sites appear
-        temps, status = _readings(rng, motes, step)
+        if changes == "all":
+            temps, status = _readings(rng, motes, step)
+        else:
+            temps = temps.copy()
+            pick = rng.choice(len(motes), 5, replace=False)
+            temps[pick] += rng.normal(0, 5, 5)
+        yield temps, status, (p + RING, 20.0 + rng.random(16), float(step)), p
+
+
+def _replan_case(world, env, rm: Roadmap, n_fast: int, n_slow: int, label: str, changes: str = "all",
+                 profile: int = 0) -> dict:
+    """Timed replans (parts and total), the loop baseline for the first n_slow, and (profile > 0)
+    the profile's top lines over that many further replans of a fresh planner."""
+    pl = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
+    parts = {k: [] for k in PARTS}
+    total, slow, agree = [], [], True
+    rings = []
+    steps = _workload(env, n_fast, changes)
+    for step in tqdm(range(n_fast), desc=f"replan {label}", file=sys.stderr, leave=False):
+        temps, status, ring, p = next(steps)
+        rings.append(ring)
         t0 = time.perf_counter()
         pl.update_motes(temps, status)
-        pl.add_onboard(p + RING, 20.0 + rng.random(16), float(step))
+        pl.add_onboard(*ring)
+        t1 = time.perf_counter()
+        pl.edge_temperatures()
+        t2 = time.perf_counter()
+        pl.prepare()
+        t3 = time.perf_counter()
         res = pl.plan(p)
-        fast.append(time.perf_counter() - t0)
+        t4 = time.perf_counter()
+        for k, dt in zip(PARTS, (t1 - t0, t2 - t1, t3 - t2, t4 - t3)):
+            parts[k].append(dt)
+        total.append(t4 - t0)
         if step < n_slow:
             t0 = time.perf_counter()
             cost = _baseline_plan(pl, p)
             slow.append(time.perf_counter() - t0)
             agree &= bool(np.isclose(cost, res.cost))
-    f, s = float(np.median(fast)), float(np.median(slow))
-    return {
-        f"replan_{label}_edges": float(len(pl.graph.edges)),
-        f"replan_{label}_median_ms": 1e3 * f,
-        f"replan_{label}_loop_median_ms": 1e3 * s,
-        f"replan_{label}_speedup": s / f,
-        f"replan_{label}_costs_agree": "yes" if agree else "NO",
-    }
+    if not slow:  # check the last replan against a planner built from scratch instead
+        ref = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
+        for r in rings:
+            ref.add_onboard(*r)
+        ref.update_motes(temps, status)
+        ref = ref.plan(p)
+        agree = ref.cost == res.cost and np.array_equal(ref.nodes, res.nodes)
+    f = float(np.median(total))
+    out = {f"replan_{label}_edges": float(len(pl.graph.edges)), f"replan_{label}_median_ms": 1e3 * f}
+    out[f"replan_{label}_parts_ms"] = " / ".join(f"{k} {1e3 * np.median(v):.2f}" for k, v in parts.items())
+    if slow:
+        s = float(np.median(slow))
+        out[f"replan_{label}_loop_median_ms"] = 1e3 * s
+        out[f"replan_{label}_speedup"] = s / f
+    out[f"replan_{label}_costs_agree"] = "yes" if agree else "NO"
+    if profile:
+        pl = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
+        prof = cProfile.Profile()
+        for temps, status, ring, p in _workload(env, profile, changes):
+            prof.enable()
+            pl.update_motes(temps, status)
+            pl.add_onboard(*ring)
+            pl.plan(p)
+            prof.disable()
+        out[f"replan_{label}_profile_top"] = _top(prof, profile)
+    return out
+
+
+def _top(prof: cProfile.Profile, n_calls: int, n: int = 5) -> str:
+    """The n functions with the most own time, as 'name ms-per-replan' (profiled time)."""
+    stats = pstats.Stats(prof).stats
+    rows = sorted(stats.items(), key=lambda kv: -kv[1][2])[:n]
+    return "; ".join(f"{fn[2].strip('<>')} {1e3 * st[2] / n_calls:.2f}" for fn, st in rows) + " (ms/replan, profiled)"
 
 
 def run(quick: bool = False) -> dict[str, float | str]:
@@ -88,10 +148,15 @@ def run(quick: bool = False) -> dict[str, float | str]:
         "roadmap_build_100_full_s": float(np.median(builds)),
         "roadmap_build_100_full_edges": float(len(rm.edges)),
     }
-    out.update(_replan_case(world, env, RoadmapConfig(n_nodes=100, seed=0), 20 if quick else 100,
-                            2 if quick else 5, "100_full"))
-    out.update(_replan_case(world, env, RoadmapConfig(n_nodes=1000, connection="knn", seed=0),
-                            20 if quick else 100, 1 if quick else 3, "1000_knn"))
+    n_fast = 20 if quick else 100
+    full = Roadmap.build(world, RoadmapConfig(n_nodes=100, seed=0))
+    out.update(_replan_case(world, env, full, n_fast, 2 if quick else 5, "100_full", profile=0 if quick else 30))
+    knn = Roadmap.build(world, RoadmapConfig(n_nodes=1000, connection="knn", seed=0))
+    out.update(_replan_case(world, env, knn, n_fast, 1 if quick else 3, "1000_knn"))
+    if not quick:
+        big = Roadmap.build(world, RoadmapConfig(n_nodes=10_000, connection="knn", seed=0))
+        out.update(_replan_case(world, env, big, 50, 0, "10000_knn", profile=20))
+        out.update(_replan_case(world, env, big, 50, 0, "10000_knn_few", changes="few"))
     return out
 
 

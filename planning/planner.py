@@ -1,9 +1,16 @@
 """Temperature-aware planning on a PRM: readings in, a polyline from the robot to the goal out.
 
-The goal is connected to the roadmap once; the robot's current position is connected afresh at
-every ``plan`` call by the roadmap's own rule (exact FCL sweeps). Edge temperatures come from
-the danger estimate (``planning.danger``) through precomputed sparse coverage
-(``planning.weights``); Dijkstra (``planning.search``) picks the cheapest path.
+The goal is connected to the roadmap once; the robot's current position is connected at every
+``plan`` call by the roadmap's own rule (exact FCL sweeps). Edge temperatures come from the
+danger estimate (``planning.danger``) through a covering structure built once per roadmap and
+updated for the readings that changed (``planning.weights.EdgeTemperatures``). The cheapest
+routes from every node to the goal come from one Dijkstra run on the fixed graph
+(``planning.search.TargetSearch``), repeated only when an edge weight changed; the plan is then
+the start edge p -> j minimising w(p, j) + cost(j), which is what Dijkstra from the start over
+the roadmap plus every start edge returns. All candidate start edges are estimated at once, but
+swept for collisions only in order of that total, up to the first free one. Results do not
+depend on the order or grouping of earlier updates: a planner built from scratch on the same
+readings returns the same paths and costs, bit for bit.
 
 Default weights, w_dist = 1 per m and w_temp = 2 per degC: an edge whose hottest point is at the
 70 degC danger threshold costs 100 more than one at ambient, so the robot accepts a detour of up
@@ -21,8 +28,8 @@ import numpy as np
 from planning.collision import CollisionWorld
 from planning.danger import KNOWN, MISSING, UNKNOWN, OnboardMemory, point_temperatures, sensor_values
 from planning.roadmap import Roadmap
-from planning.search import shortest_path
-from planning.weights import EdgeCoverage, EdgeTemperatures, coverage_intervals, edge_weights
+from planning.search import TargetSearch
+from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights, segment_temperatures
 
 __all__ = ["PlannerConfig", "PlanResult", "TemperaturePlanner", "UNKNOWN", "KNOWN", "MISSING"]
 
@@ -100,14 +107,17 @@ class TemperaturePlanner:
         self._mote_value = np.zeros(m)
         self._mote_has = np.zeros(m, bool)
         g = self.graph
-        self._a = g.nodes[g.edges[:, 0]]
-        self._b = g.nodes[g.edges[:, 1]]
-        self._model = EdgeTemperatures(self._a, self._b, config.n_points, self.motes,
-                                       np.full(m, config.mote_radius))
+        self._model = EdgeTemperatures(g.nodes[g.edges[:, 0]], g.nodes[g.edges[:, 1]], config.n_points,
+                                       self.motes, np.full(m, config.mote_radius))
+        self._search = TargetSearch(len(g.nodes), g.edges)
         n = len(g.nodes) + 1
         self._edge_keys = g.edges[:, 0] * n + g.edges[:, 1]  # edges have i < j
         self._key_order = np.argsort(self._edge_keys)
-        self._t_edge: np.ndarray | None = None
+        self._w = np.zeros(len(g.edges))  # current edge weights
+        self._stale = True  # readings arrived since the weights were last brought up to date
+        self._to_goal: tuple[np.ndarray, np.ndarray] | None = None  # (cost, next) per node
+        self._free_at: tuple[bytes, float | None] | None = None  # start of the cached sweeps
+        self._free = np.zeros(len(g.nodes), np.int8)  # 0 unknown, 1 free, 2 blocked from there
 
     # ------------------------------------------------------------- readings
     def update_motes(self, temps, status) -> None:
@@ -121,14 +131,14 @@ class TemperaturePlanner:
         if len(value) != len(self.motes):
             raise ValueError(f"expected {len(self.motes)} mote readings, got {len(value)}")
         self._mote_value, self._mote_has = value, has
-        self._t_edge = None
+        self._stale = True
 
     def add_onboard(self, positions, temps, t: float) -> None:
         """Ring readings (positions (16, 2) m, temps (16,) degC) taken at time t (s); remembered."""
         new = self.memory.add(positions, temps, t)
         if len(new):
             self._model.add_sensors(self.memory.sites[new], np.full(len(new), self.config.onboard_radius))
-        self._t_edge = None
+        self._stale = True
 
     def sensors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """All sensors: (xy (S, 2) m, radius (S,) m, value (S,) degC, has (S,) bool); motes first."""
@@ -146,17 +156,40 @@ class TemperaturePlanner:
 
     def edge_temperatures(self) -> np.ndarray:
         """T_edge (degC) of every edge of ``self.graph`` (roadmap plus goal)."""
-        if self._t_edge is None:
-            self._t_edge = self._model.temperatures(self._mote_value, self._mote_has, self.memory.temps,
-                                                    np.ones(len(self.memory), bool), self.config.ambient)
-        return self._t_edge
+        self._refresh()
+        return self._model.t_edge.copy()
+
+    def _refresh(self) -> None:
+        """Edge temperatures and weights up to date with the readings."""
+        if not self._stale:
+            return
+        c = self.config
+        edges = self._model.update(self._mote_value, self._mote_has, self.memory.temps,
+                                   np.ones(len(self.memory), bool), c.ambient)
+        if len(edges) == len(self._w):  # every edge re-evaluated: whole arrays, no gathers
+            w = edge_weights(self.graph.lengths, self._model.t_edge, c.w_dist, c.w_temp)
+            if not np.array_equal(w, self._w):
+                self._w = w
+                self._to_goal = None
+        elif len(edges):
+            w = edge_weights(self.graph.lengths[edges], self._model.t_edge[edges], c.w_dist, c.w_temp)
+            if (w != self._w[edges]).any():
+                self._w[edges] = w
+                self._to_goal = None
+        self._stale = False
+
+    def prepare(self) -> None:
+        """Bring edge temperatures, weights and the cheapest routes to the goal up to date with
+        the readings (``plan`` does this itself; calling it first only splits the work)."""
+        self._refresh()
+        if self._to_goal is None:
+            self._to_goal = self._search.to_target(self._w, self.goal_index)
 
     # ------------------------------------------------------------- planning
     def plan(self, from_xy) -> PlanResult:
         """Cheapest path from ``from_xy`` (m) to the goal; a not-found result, never an exception,
         when the goal is cut off. If ``from_xy`` is within the safety margin of an obstacle, its
         connecting edges are checked with the bare robot radius (so the robot can leave)."""
-        c = self.config
         p = np.asarray(from_xy, float).reshape(2)
         radius = None
         if not self.collision.point_free(p):
@@ -165,38 +198,102 @@ class TemperaturePlanner:
             radius = self.collision.robot_radius
         if not self._goal_connected:
             return _not_found("goal cannot be connected to the roadmap")
-        idx = self.graph.connections(p, radius)
-        if len(idx) == 0:
-            return _not_found("start position cannot be connected to the roadmap")
-        t_edge = self.edge_temperatures()
-        xy, r, value, has = self.sensors()
-        nodes = self.graph.nodes
-        a = np.broadcast_to(p, (len(idx), 2))
-        b = nodes[idx]
-        cov = EdgeCoverage.from_intervals(len(idx), len(xy), c.n_points,
-                                          coverage_intervals(a, b, xy, r, c.n_points))
-        t_new = cov.temperatures(value, has, c.ambient)
-        len_new = np.hypot(*(b - a).T)
-        src = len(nodes)
-        edges = np.vstack([self.graph.edges, np.column_stack([np.full(len(idx), src), idx])])
-        temps = np.concatenate([t_edge, t_new])
-        w = edge_weights(np.concatenate([self.graph.lengths, len_new]), temps, c.w_dist, c.w_temp)
-        seq, cost = shortest_path(src + 1, edges, w, src, self.goal_index)
-        if not seq:
-            return _not_found("the goal is cut off from the start on the roadmap")
+        self.prepare()
+        entry = self._enter(p, radius)
+        if isinstance(entry, str):
+            return _not_found(entry)
+        j, w_start, t_start = entry
+        cost_to, nxt = self._to_goal
+        seq = [j]
+        while seq[-1] != self.goal_index:
+            seq.append(int(nxt[seq[-1]]))
         seq = np.asarray(seq, np.int64)
-        all_nodes = np.vstack([nodes, p])
-        return PlanResult(True, all_nodes[seq], cost, self._path_max(seq, src, idx, t_edge, t_new), "ok", seq)
+        pos = self._edge_positions(seq[:-1], seq[1:])
+        cost = w_start
+        for w in self._w[pos].tolist():  # left to right, as Dijkstra from the start adds them up
+            cost += w
+        src = len(self.graph.nodes)
+        t_max = max(t_start, float(self._model.t_edge[pos].max())) if len(pos) else t_start
+        path = np.vstack([p, self.graph.nodes[seq]])
+        return PlanResult(True, path, cost, t_max, "ok", np.concatenate([[src], seq]))
 
-    def _path_max(self, seq, src, idx, t_edge, t_new) -> float:
-        """Hottest estimated point (degC) over the edges of the node sequence ``seq``."""
-        u, v = seq[:-1], seq[1:]
-        first = u == src  # only the first step can leave the start point
-        hot = t_new[np.searchsorted(idx, v[first])] if first.any() else np.zeros(0)
-        lo, hi = np.minimum(u[~first], v[~first]), np.maximum(u[~first], v[~first])
+    def _enter(self, p, radius):
+        """The start's best roadmap node: (node, weight (-), T (degC) of the start edge), or why
+        there is none. Candidates follow the roadmap's rule (``Roadmap.connections``); all their
+        edges are estimated at once, but swept for collisions only in order of the total cost
+        through them, up to the first free one."""
+        c = self.config
+        nodes = self.graph.nodes
+        cost_to = self._to_goal[0]
+        d = np.hypot(*(nodes - p).T)
+        k = len(nodes) if self.graph.config.connection == "full" else self.graph.config.k
+        cand = _nearest(d, k)
+        self._start_cache(p, radius)
+        sensors = self.sensors()
+        reach = cand[np.isfinite(cost_to[cand])]
+        t = self._start_temperatures(p, nodes[reach], sensors)
+        w = edge_weights(d[reach], t, c.w_dist, c.w_temp)
+        order = np.argsort(w + cost_to[reach], kind="stable")
+        for s in range(0, len(order), 4):
+            batch = order[s:s + 4]
+            free = np.flatnonzero(self._free_from(p, reach[batch], radius))
+            if len(free):
+                q = batch[free[0]]
+                return int(reach[q]), float(w[q]), float(t[q])
+        # no candidate with a route to the goal has a free edge: which failure is it?
+        if self._free_from(p, cand, radius).any():
+            return "the goal is cut off from the start on the roadmap"
+        rest = np.argsort(d, kind="stable")[k:]
+        for s in range(0, len(rest), 64):  # "knn": the nearest node with a free edge
+            chunk = rest[s:s + 64]
+            free = chunk[self._free_from(p, chunk, radius)]
+            if len(free):
+                j = int(free[0])
+                if not np.isfinite(cost_to[j]):
+                    return "the goal is cut off from the start on the roadmap"
+                t = float(self._start_temperatures(p, nodes[[j]], sensors)[0])
+                return j, float(edge_weights(d[[j]], t, c.w_dist, c.w_temp)[0]), t
+        return "start position cannot be connected to the roadmap"
+
+    def _start_cache(self, p, radius) -> None:
+        """Forget the cached start sweeps unless they were made from this very start and radius."""
+        key = (p.tobytes(), radius)
+        if self._free_at != key:
+            self._free_at = key
+            self._free[:] = 0
+
+    def _free_from(self, p, js, radius) -> np.ndarray:
+        """Whether the straight edges p -> node js are free (exact sweeps, cached per start)."""
+        todo = js[self._free[js] == 0]
+        if len(todo):
+            ok = self.collision.segments_free(np.broadcast_to(p, (len(todo), 2)), self.graph.nodes[todo], radius)
+            self._free[todo] = np.where(ok, 1, 2)
+        return self._free[js] == 1
+
+    def _start_temperatures(self, p, ends, sensors) -> np.ndarray:
+        """T (degC) of the edges p -> ends[i], from all sensors (as ``EdgeCoverage`` computes it)."""
+        c = self.config
+        xy, r, value, has = sensors
+        a = np.broadcast_to(p, (len(ends), 2))
+        return segment_temperatures(len(ends), c.n_points, coverage_intervals(a, ends, xy, r, c.n_points),
+                                    value, has, c.ambient)
+
+    def _edge_positions(self, u, v) -> np.ndarray:
+        """Indices in ``self.graph.edges`` of the edges (u[i], v[i])."""
+        lo, hi = np.minimum(u, v), np.maximum(u, v)
         keys = lo * (len(self.graph.nodes) + 1) + hi
-        pos = self._key_order[np.searchsorted(self._edge_keys, keys, sorter=self._key_order)]
-        return float(np.concatenate([hot, t_edge[pos]]).max())
+        return self._key_order[np.searchsorted(self._edge_keys, keys, sorter=self._key_order)]
+
+
+def _nearest(d: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the k smallest of ``d``, ties to the lower index: ``argsort(d, stable)[:k]`` as
+    a set, in increasing index order, without sorting all of ``d``."""
+    if k >= len(d):
+        return np.arange(len(d))
+    kth = np.partition(d, k - 1)[k - 1]
+    below = np.flatnonzero(d < kth)
+    tied = np.flatnonzero(d == kth)[: k - len(below)]
+    return np.sort(np.concatenate([below, tied]))
 
 
 def _not_found(reason: str) -> PlanResult:

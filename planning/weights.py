@@ -8,10 +8,10 @@ w = w_dist * length + w_temp * T_edge (m, degC).
 A disc sensor covers a contiguous run of an edge's points (a disc cuts a line in one interval),
 found in closed form per (edge, sensor) pair and checked against the pointwise rule
 (squared distance <= radius**2). Consecutive points with the same covering set have the same
-temperature, so each edge is split at the interval ends into *runs* and the coverage is a
-sparse (runs x sensors) 0/1 matrix. New readings then give every edge temperature with two
-sparse products (sum and count of valued covering sensors), a division and
-``np.maximum.reduceat`` over each edge's runs.
+temperature, so each edge is split at the interval ends into *runs*. ``EdgeCoverage`` holds
+them as a sparse (runs x sensors) 0/1 matrix, for a fixed sensor set; ``EdgeTemperatures``
+holds the roadmap's runs for sensors that grow over time and readings that change, and
+re-evaluates only what a change touches.
 """
 from __future__ import annotations
 
@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+
+from planning.segment_grid import SegmentGrid
 
 
 def edge_points(a, b, n_points: int) -> np.ndarray:
@@ -29,16 +31,13 @@ def edge_points(a, b, n_points: int) -> np.ndarray:
     return a + t * (b - a)
 
 
-def _point(a, d, i, n):
-    t = i / (n - 1)
-    return a[..., 0] + t * d[..., 0], a[..., 1] + t * d[..., 1]
-
-
 def coverage_intervals(a, b, sensor_xy, sensor_r, n_points: int, sensor_offset: int = 0):
     """Per (edge, sensor) pair covering at least one point: (edge, sensor, first, last) arrays.
 
     a, b: (E, 2) segment ends; sensor_xy (S, 2), sensor_r (S,) in m. ``sensor`` ids are offset
-    by ``sensor_offset``. ``first``/``last`` are inclusive point indices.
+    by ``sensor_offset``. ``first``/``last`` are inclusive point indices. Pairs come sorted by
+    edge, then sensor. Each pair's result depends on that pair alone (so a subset of edges or
+    sensors gives the same intervals for the pairs it holds).
     """
     a = np.asarray(a, float).reshape(-1, 2)
     b = np.asarray(b, float).reshape(-1, 2)
@@ -52,21 +51,33 @@ def coverage_intervals(a, b, sensor_xy, sensor_r, n_points: int, sensor_offset: 
     hi = np.maximum(a, b)
     # candidate pairs: sensor disc's box overlaps the edge's box
     cand = (
-        (s[None, :, 0] + r[None, :] >= lo[:, None, 0]) & (s[None, :, 0] - r[None, :] <= hi[:, None, 0])
-        & (s[None, :, 1] + r[None, :] >= lo[:, None, 1]) & (s[None, :, 1] - r[None, :] <= hi[:, None, 1])
+        ((s[:, 0] + r)[None, :] >= lo[:, None, 0]) & ((s[:, 0] - r)[None, :] <= hi[:, None, 0])
+        & ((s[:, 1] + r)[None, :] >= lo[:, None, 1]) & ((s[:, 1] - r)[None, :] <= hi[:, None, 1])
     )
     e, k = np.nonzero(cand)
+    return _pair_intervals(a, b, s, r, n, e, k, sensor_offset)
+
+
+def _pair_intervals(a, b, s, r, n: int, e, k, sensor_offset: int):
+    """The intervals of ``coverage_intervals`` for candidate pairs (e, k), sorted by e then k."""
+    empty = (np.zeros(0, np.int64),) * 4
     if len(e) == 0:
         return empty
-    ae, d = a[e], b[e] - a[e]
-    rel = ae - s[k]
-    A = (d ** 2).sum(axis=1)
+    sx_all, sy_all = s[:, 0], s[:, 1]
+    # coordinates as separate columns; x * x + y * y is what (v ** 2).sum(axis=1) computes
+    ax, ay = a[e, 0], a[e, 1]
+    dx, dy = b[e, 0] - ax, b[e, 1] - ay
+    sx, sy, rk = sx_all[k], sy_all[k], r[k]
+    rx, ry = ax - sx, ay - sy
+    A = dx * dx + dy * dy
     # keep pairs whose disc reaches the segment (slack: the pointwise fix-up below decides)
-    tc = np.clip(-(rel * d).sum(axis=1) / np.maximum(A, 1e-300), 0.0, 1.0)
-    near = ((rel + tc[:, None] * d) ** 2).sum(axis=1) <= (r[k] + 1e-6) ** 2
-    e, k, ae, d, rel, A = e[near], k[near], ae[near], d[near], rel[near], A[near]
-    B = 2 * (rel * d).sum(axis=1)
-    C = (rel ** 2).sum(axis=1) - r[k] ** 2
+    tc = np.clip(-(rx * dx + ry * dy) / np.maximum(A, 1e-300), 0.0, 1.0)
+    cx, cy = rx + tc * dx, ry + tc * dy
+    near = np.flatnonzero(cx * cx + cy * cy <= (rk + 1e-6) ** 2)
+    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A = (v[near] for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A))
+    B = 2 * (rx * dx + ry * dy)
+    r2 = rk ** 2
+    C = (rx * rx + ry * ry) - r2
     zero = A <= 1e-24
     disc = B ** 2 - 4 * A * C
     sq = np.sqrt(np.maximum(disc, 0.0))
@@ -77,10 +88,10 @@ def coverage_intervals(a, b, sensor_xy, sensor_r, n_points: int, sensor_offset: 
     t1 = np.where(disc < 0, -1.0, t1)
     first = np.clip(np.ceil(t0 * (n - 1)), 0, n - 1).astype(np.int64)
     last = np.clip(np.floor(t1 * (n - 1)), 0, n - 1).astype(np.int64)
-    sx, sy, r2 = s[k, 0], s[k, 1], r[k] ** 2
 
-    def covered(i):
-        px, py = _point(ae, d, i, n)
+    def covered(i):  # point i = a + (i / (n - 1)) (b - a), as ``edge_points`` places it
+        t = i / (n - 1)
+        px, py = ax + t * dx, ay + t * dy
         return (px - sx) ** 2 + (py - sy) ** 2 <= r2
 
     # make the closed-form ends agree with the pointwise rule (rounding moves them by at most one)
@@ -89,9 +100,9 @@ def coverage_intervals(a, b, sensor_xy, sensor_r, n_points: int, sensor_offset: 
     grow_last = (last < n - 1) & covered(np.minimum(last + 1, n - 1))
     first = np.where(grow_first, first - 1, np.where(c_first, first, first + 1))
     last = np.where(grow_last, last + 1, np.where(c_last, last, last - 1))
-    keep = first <= last
-    e, k, first, last = e[keep], k[keep], first[keep], last[keep]
-    ae, d, sx, sy, r2 = ae[keep], d[keep], sx[keep], sy[keep], r2[keep]
+    keep = np.flatnonzero(first <= last)
+    e, k, first, last, ax, ay, dx, dy, sx, sy, r2 = (
+        v[keep] for v in (e, k, first, last, ax, ay, dx, dy, sx, sy, r2))
     keep = covered(first) & covered(last)
     return e[keep], k[keep] + sensor_offset, first[keep], last[keep]
 
@@ -111,21 +122,9 @@ class EdgeCoverage:
 
     @classmethod
     def from_intervals(cls, n_edges: int, n_sensors: int, n_points: int, intervals) -> "EdgeCoverage":
-        e, k, first, last = (np.asarray(x, np.int64) for x in intervals)
-        n = int(n_points)
-        base = np.arange(n_edges, dtype=np.int64) * (n + 1)
-        keys = _unique(np.concatenate([base, base + n, e * (n + 1) + first, e * (n + 1) + last + 1]))
-        is_run = keys % (n + 1) != n
-        run_id = np.cumsum(is_run) - 1  # run id of each key that opens a run
-        starts = run_id[np.searchsorted(keys, base)]
-        r0 = run_id[np.searchsorted(keys, e * (n + 1) + first)]
-        r1 = run_id[np.searchsorted(keys, e * (n + 1) + last + 1) - 1] + 1  # exclusive
-        counts = r1 - r0
-        rows = np.repeat(r0 - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        cols = np.repeat(k, counts)
-        n_runs = int(is_run.sum())
-        m = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_runs, n_sensors))
-        return cls(m, starts, keys[is_run])
+        rows, cols, starts, run_keys = _run_layout(n_edges, n_points, intervals)
+        m = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(run_keys), n_sensors))
+        return cls(m, starts, run_keys)
 
     def run_sums(self, value, has) -> tuple[np.ndarray, np.ndarray]:
         """Per run: sum of the values and count of the valued covering sensors."""
@@ -141,6 +140,37 @@ class EdgeCoverage:
         return np.maximum.reduceat(_mean(total, count, ambient), self.starts)
 
 
+def _run_layout(n_edges: int, n_points: int, intervals):
+    """Runs of equal covering sets from ``coverage_intervals`` output: (rows, cols) of the
+    (run, sensor) pairs, each run's sensors in increasing order; first run of each edge (E,);
+    run keys (first point as edge * (n_points + 1) + index, sorted)."""
+    e, k, first, last = (np.asarray(x, np.int64) for x in intervals)
+    n = int(n_points)
+    base = np.arange(n_edges, dtype=np.int64) * (n + 1)
+    keys = _unique(np.concatenate([base, base + n, e * (n + 1) + first, e * (n + 1) + last + 1]))
+    is_run = keys % (n + 1) != n
+    run_id = np.cumsum(is_run) - 1  # run id of each key that opens a run
+    starts = run_id[np.searchsorted(keys, base)]
+    r0 = run_id[np.searchsorted(keys, e * (n + 1) + first)]
+    r1 = run_id[np.searchsorted(keys, e * (n + 1) + last + 1) - 1] + 1  # exclusive
+    counts = r1 - r0
+    rows = np.repeat(r0 - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+    return rows, np.repeat(k, counts), starts, keys[is_run]
+
+
+def segment_temperatures(n_edges: int, n_points: int, intervals, value, has, ambient: float) -> np.ndarray:
+    """T_edge (E,) degC straight from ``coverage_intervals`` output, with no sparse matrix: the
+    same sums in the same order as ``EdgeCoverage.temperatures`` (for a few edges at a time)."""
+    if n_edges == 0:
+        return np.zeros(0)
+    rows, cols, starts, run_keys = _run_layout(n_edges, n_points, intervals)
+    h = np.asarray(has, float)
+    vh = np.asarray(value, float) * h
+    total = np.bincount(rows, weights=vh[cols], minlength=len(run_keys))
+    count = np.bincount(rows, weights=h[cols], minlength=len(run_keys))
+    return np.maximum.reduceat(_mean(total, count, ambient), starts)
+
+
 def _unique(x: np.ndarray) -> np.ndarray:
     """Sorted unique integers (np.unique hashes, which is many times slower here)."""
     x = np.sort(x)
@@ -153,73 +183,272 @@ def _mean(total, count, ambient):
     return out
 
 
+class _Growable:
+    """An append-only 1-D array with amortised O(1) appends; ``view()`` is valid until the next append."""
+
+    def __init__(self, data):
+        data = np.asarray(data)
+        self._data = data.copy()
+        self.n = len(data)
+
+    def view(self) -> np.ndarray:
+        return self._data[: self.n]
+
+    def extend(self, values) -> None:
+        values = np.asarray(values, self._data.dtype)
+        need = self.n + len(values)
+        if need > len(self._data):
+            grown = np.empty(max(need, 2 * len(self._data), 16), self._data.dtype)
+            grown[: self.n] = self._data[: self.n]
+            self._data = grown
+        self._data[self.n: need] = values
+        self.n = need
+
+
+def _ranges(start, count) -> np.ndarray:
+    """Concatenation of arange(start[i], start[i] + count[i]) over i."""
+    count = np.asarray(count, np.int64)
+    return np.repeat(np.asarray(start, np.int64) - np.cumsum(count) + count, count) + np.arange(count.sum())
+
+
+def _distinct_rows(m: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Distinct rows of a 0/1 CSR matrix: (ptr, cols) of each distinct row (CSR, columns sorted)
+    and the distinct row of every row."""
+    m = m.tocsr()
+    m.sort_indices()
+    lens = np.diff(m.indptr)
+    width = max(int(lens.max()) if len(lens) else 0, 1)
+    pad = np.full((m.shape[0], width), -1, np.int64)
+    pad[np.repeat(np.arange(m.shape[0]), lens), np.arange(m.nnz) - np.repeat(m.indptr[:-1], lens)] = m.indices
+    rows, inverse = np.unique(pad, axis=0, return_inverse=True)
+    keep = rows >= 0
+    ptr = np.concatenate([[0], np.cumsum(keep.sum(axis=1))])
+    return ptr, rows[keep], inverse.reshape(-1)
+
+
+#: sensors added in one step of ``EdgeTemperatures.add_sensors`` (bits of a uint64 mask)
+_CHUNK = 62
+
+
 class EdgeTemperatures:
     """T_edge for a fixed edge set with fixed sensors (motes) plus sensors added over time
-    (remembered on-board sites), updated incrementally.
+    (remembered on-board sites), kept up to date by the work that changed.
 
-    The motes' coverage is split into runs once (``EdgeCoverage``). An added sensor marks the
-    points it covers as *touched*; a touched point is evaluated on its own (its run's mote sums
-    plus the sums over the added sensors covering it), an untouched point by its run. Adding a
-    sensor costs time proportional to the points it covers, not to the roadmap.
+    Each edge's points are split into *runs* of equal covering set, and runs anywhere on the
+    roadmap with the same covering set share one *cell*: its fixed sensors plus its added ones.
+    A cell's temperature is the mean of its valued sensors (else ambient), T_edge the max over the
+    edge's runs. An added sensor splits the runs it covers and moves them to new cells (time
+    proportional to the points it covers, found through a grid over the edges); a change of
+    readings re-evaluates only the cells holding a changed sensor and the edges with runs in a
+    cell whose temperature changed. Sums are always taken afresh in one order (fixed sensors by
+    id, then added ones by id), so T_edge does not depend on the history of ``update`` calls and
+    equals the pointwise mean exactly as ``EdgeCoverage`` computes it.
     """
 
     def __init__(self, a, b, n_points: int, sensor_xy, sensor_r):
         self.a = np.asarray(a, float).reshape(-1, 2)
         self.b = np.asarray(b, float).reshape(-1, 2)
         self.n = int(n_points)
-        n_fixed = len(np.asarray(sensor_r).reshape(-1))
-        self.base = EdgeCoverage.from_intervals(
-            len(self.a), n_fixed, self.n, coverage_intervals(self.a, self.b, sensor_xy, sensor_r, self.n))
-        edge_of_run = np.repeat(np.arange(len(self.a)), np.diff(np.append(self.base.starts, len(self.base.run_keys))))
-        ends = np.append(self.base.run_keys[1:], 0)
-        ends[np.append(edge_of_run[1:] != edge_of_run[:-1], True)] = -1
-        first = self.base.run_keys % (self.n + 1)
-        self._run_len = np.where(ends >= 0, ends % (self.n + 1) - first, self.n - first)
-        self._run_touched = np.zeros(len(first), np.int64)
-        self._qid = np.full(len(self.a) * self.n, -1, np.int64)  # point -> touched id
-        self.q_edge = np.zeros(0, np.int64)
-        self.q_run = np.zeros(0, np.int64)
-        self.rows = np.zeros(0, np.int64)  # touched id of each (touched point, added sensor) pair
-        self.cols = np.zeros(0, np.int64)  # added sensor id
+        self._span = self.n + 1  # run key: edge * span + first point
+        n_edges = len(self.a)
+        self.n_fixed = len(np.asarray(sensor_r).reshape(-1))
+        base = EdgeCoverage.from_intervals(
+            n_edges, self.n_fixed, self.n, coverage_intervals(self.a, self.b, sensor_xy, sensor_r, self.n))
+        set_ptr, set_sensor, run_set = _distinct_rows(base.matrix)
+        n_sets = len(set_ptr) - 1
+        self._set_entry = np.repeat(np.arange(n_sets), np.diff(set_ptr))  # set of each (set, sensor) entry
+        self._set_sensor = set_sensor
+        order = np.argsort(set_sensor, kind="stable")  # fixed sensor -> sets holding it
+        self._sensor_sets = self._set_entry[order]
+        self._sensor_ptr = np.zeros(self.n_fixed + 1, np.int64)
+        np.cumsum(np.bincount(set_sensor, minlength=self.n_fixed), out=self._sensor_ptr[1:])
+        self._set_total = np.zeros(n_sets)
+        self._set_count = np.zeros(n_sets)
+        # runs, sorted by key; cells 0 .. n_sets - 1 are the fixed sets with no added sensor
+        self._run_key = base.run_keys.copy()
+        self._run_cell = run_set.astype(np.int64)
+        self._run_edge = self._run_key // self._span
+        self._cell_base = _Growable(np.arange(n_sets))
+        self._cell_ptr = _Growable(np.zeros(n_sets + 1, np.int64))  # added sensors of each cell (CSR)
+        self._entry_cell = _Growable(np.zeros(0, np.int64))
+        self._entry_sensor = _Growable(np.zeros(0, np.int64))
+        self._cell_added_total = _Growable(np.zeros(n_sets))
+        self._cell_added_count = _Growable(np.zeros(n_sets))
+        self._cell_t = _Growable(np.zeros(n_sets))
+        self._cell_new = _Growable(np.ones(n_sets, bool))  # not evaluated yet
+        self._edge_dirty = np.ones(n_edges, bool)
+        self.t_edge = np.zeros(n_edges)
+        self._grid = SegmentGrid(self.a, self.b)
         self.n_added = 0
+        self._last = None  # inputs of the previous update
 
+    @property
+    def n_cells(self) -> int:
+        return self._cell_base.n
+
+    @property
+    def n_runs(self) -> int:
+        return len(self._run_key)
+
+    # ------------------------------------------------------------- sensors
     def add_sensors(self, xy, r) -> None:
         """Add sensors (ids continue from the previous ones, starting at 0)."""
-        e, k, first, last = coverage_intervals(self.a, self.b, xy, r, self.n, sensor_offset=self.n_added)
-        self.n_added += len(np.asarray(r).reshape(-1))
-        if len(e) == 0:
-            return
-        counts = last - first + 1
-        idx = np.repeat(first - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        pe = np.repeat(e, counts)
-        point = pe * self.n + idx
-        fresh = _unique(point[self._qid[point] < 0])
-        if len(fresh):
-            self._qid[fresh] = len(self.q_edge) + np.arange(len(fresh))
-            fe = fresh // self.n
-            runs = np.searchsorted(self.base.run_keys, fe * (self.n + 1) + fresh % self.n, side="right") - 1
-            self.q_edge = np.concatenate([self.q_edge, fe])
-            self.q_run = np.concatenate([self.q_run, runs])
-            np.add.at(self._run_touched, runs, 1)
-        self.rows = np.concatenate([self.rows, self._qid[point]])
-        self.cols = np.concatenate([self.cols, np.repeat(k, counts)])
+        xy = np.asarray(xy, float).reshape(-1, 2)
+        r = np.asarray(r, float).reshape(-1)
+        offset = self.n_added
+        self.n_added += len(r)
+        for s in range(0, len(r), _CHUNK):
+            sl = slice(s, s + _CHUNK)
+            cxy, cr = xy[sl], r[sl]
+            centre = (cxy.min(axis=0) + cxy.max(axis=0)) / 2
+            edges = self._grid.near(centre, float((np.hypot(*(cxy - centre).T) + cr).max()), self.a, self.b)
+            if len(edges) == 0:
+                continue
+            e, k, first, last = coverage_intervals(self.a[edges], self.b[edges], cxy, cr, self.n)
+            if len(e):
+                self._split(edges[e], k, first, last, offset + s)
+
+    def _split(self, e, k, first, last, k0: int) -> None:
+        """Cover the runs of points first..last of edges e by added sensors k0 + k (k < _CHUNK)."""
+        span = self._span
+        lo_key = e * span + first
+        hi_key = e * span + last + 1
+        cut = _unique(np.concatenate([lo_key, hi_key[last + 1 < self.n]]))
+        pos = np.searchsorted(self._run_key, cut)
+        fresh = self._run_key[np.minimum(pos, len(self._run_key) - 1)] != cut
+        fresh |= pos == len(self._run_key)
+        cut, pos = cut[fresh], pos[fresh]
+        if len(cut):  # a cut inside a run starts a new run in the same cell (every edge has a run at 0)
+            at = pos + np.arange(len(cut))  # where the new runs land
+            kept = np.ones(len(self._run_key) + len(cut), bool)
+            kept[at] = False
+            for name, value in (("_run_cell", self._run_cell[pos - 1]), ("_run_key", cut), ("_run_edge", cut // span)):
+                old = getattr(self, name)
+                grown = np.empty(len(kept), old.dtype)
+                grown[kept] = old
+                grown[at] = value
+                setattr(self, name, grown)
+        r0 = np.searchsorted(self._run_key, lo_key)
+        counts = np.searchsorted(self._run_key, hi_key) - r0
+        covered = _ranges(r0, counts)
+        runs = _unique(covered)
+        mask = np.zeros(len(runs), np.uint64)
+        np.bitwise_or.at(mask, np.searchsorted(runs, covered), np.repeat(np.left_shift(np.uint64(1), k.astype(np.uint64)), counts))
+        old = self._run_cell[runs]
+        order = np.lexsort((mask, old))
+        so, sm = old[order], mask[order]
+        head = np.concatenate([[True], (so[1:] != so[:-1]) | (sm[1:] != sm[:-1])])
+        group = np.cumsum(head) - 1
+        c0 = self.n_cells
+        moved = np.empty(len(runs), np.int64)
+        moved[order] = c0 + group
+        self._run_cell[runs] = moved
+        # the new cells: an old cell's added sensors, then the mask's sensors, in id order
+        uo, um = so[head], sm[head]
+        n_new = len(uo)
+        cell_ptr = self._cell_ptr.view()
+        old_len = cell_ptr[uo + 1] - cell_ptr[uo]
+        bits = (um[:, None] >> np.arange(_CHUNK, dtype=np.uint64)[None, :]) & np.uint64(1)
+        bit_row, bit = np.nonzero(bits)
+        cells = np.concatenate([np.repeat(np.arange(n_new), old_len), bit_row])
+        sensors = np.concatenate([self._entry_sensor.view()[_ranges(cell_ptr[uo], old_len)], k0 + bit])
+        order = np.argsort(cells, kind="stable")
+        self._entry_cell.extend(c0 + cells[order])
+        self._entry_sensor.extend(sensors[order])
+        self._cell_ptr.extend(cell_ptr[-1] + np.cumsum(old_len + np.bincount(bit_row, minlength=n_new)))
+        self._cell_base.extend(self._cell_base.view()[uo])
+        for buf in (self._cell_added_total, self._cell_added_count, self._cell_t):
+            buf.extend(np.zeros(n_new))
+        self._cell_new.extend(np.ones(n_new, bool))
+        self._edge_dirty[e] = True
+
+    # ------------------------------------------------------------- readings
+    def update(self, value, has, added_value, added_has, ambient: float) -> np.ndarray:
+        """Bring ``t_edge`` up to date with fixed-sensor (value, has) and added-sensor (value,
+        has) arrays; return the indices of the edges re-evaluated (their T may or may not differ)."""
+        h = np.asarray(has, float).reshape(-1)
+        vh = np.asarray(value, float).reshape(-1) * h
+        ah = np.asarray(added_has, float).reshape(-1)
+        avh = np.asarray(added_value, float).reshape(-1) * ah
+        if len(vh) != self.n_fixed or len(avh) != self.n_added:
+            raise ValueError(f"expected {self.n_fixed} fixed and {self.n_added} added sensor values, "
+                             f"got {len(vh)} and {len(avh)}")
+        ambient = float(ambient)
+        last, self._last = self._last, (vh, h, avh, ah, ambient)
+        n_cells = self.n_cells
+        base = self._cell_base.view()
+        if last is None or last[4] != ambient:
+            sets = np.ones(len(self._set_total), bool)
+            recount = np.ones(n_cells, bool)
+            retemp = recount
+        else:
+            changed = (vh != last[0]) | (h != last[1])
+            sets = np.zeros(len(self._set_total), bool)
+            sensors = np.flatnonzero(changed)
+            sets[self._sensor_sets[_ranges(self._sensor_ptr[sensors], np.diff(self._sensor_ptr)[sensors])]] = True
+            n_old = len(last[2])
+            moved = np.flatnonzero((avh[:n_old] != last[2]) | (ah[:n_old] != last[3]))
+            recount = self._cell_new.view().copy()
+            if len(moved):
+                hit = np.zeros(self.n_added, bool)
+                hit[moved] = True
+                recount[self._entry_cell.view()[hit[self._entry_sensor.view()]]] = True
+            retemp = recount | sets[base]
+        if sets.any():
+            self._set_total = _sums_into(self._set_total, sets, self._set_entry, self._set_sensor, vh)
+            self._set_count = _sums_into(self._set_count, sets, self._set_entry, self._set_sensor, h)
+        if recount.any():
+            cells, ptr = np.flatnonzero(recount), self._cell_ptr.view()
+            entries = _ranges(ptr[cells], ptr[cells + 1] - ptr[cells])
+            local = np.repeat(np.arange(len(cells)), ptr[cells + 1] - ptr[cells])
+            sensor = self._entry_sensor.view()[entries]
+            self._cell_added_total.view()[cells] = np.bincount(local, weights=avh[sensor], minlength=len(cells))
+            self._cell_added_count.view()[cells] = np.bincount(local, weights=ah[sensor], minlength=len(cells))
+        cells = np.flatnonzero(retemp)
+        cell_t = self._cell_t.view()
+        if len(cells):
+            b = base[cells]
+            t = _mean(self._set_total[b] + self._cell_added_total.view()[cells],
+                      self._set_count[b] + self._cell_added_count.view()[cells], ambient)
+            new = self._cell_new.view()
+            differ = cells[(t != cell_t[cells]) | new[cells]]
+            cell_t[cells] = t
+            new[:] = False
+        else:
+            differ = cells
+        dirty = self._edge_dirty
+        if 8 * len(differ) > n_cells:
+            dirty[:] = True
+        elif len(differ):
+            hit = np.zeros(n_cells, bool)
+            hit[differ] = True
+            dirty[self._run_edge[hit[self._run_cell]]] = True
+        edges = np.flatnonzero(dirty)
+        if 8 * len(edges) > len(dirty):
+            t_edge = np.full(len(dirty), -np.inf)
+            np.maximum.at(t_edge, self._run_edge, cell_t[self._run_cell])
+            self.t_edge = t_edge
+        elif len(edges):
+            r0 = np.searchsorted(self._run_key, edges * self._span)
+            r1 = np.searchsorted(self._run_key, (edges + 1) * self._span)
+            runs = _ranges(r0, r1 - r0)
+            self.t_edge[edges] = -np.inf
+            np.maximum.at(self.t_edge, self._run_edge[runs], cell_t[self._run_cell[runs]])
+        dirty[:] = False
+        return edges
 
     def temperatures(self, value, has, added_value, added_has, ambient: float) -> np.ndarray:
         """T_edge (E,) degC from fixed-sensor (value, has) and added-sensor (value, has) arrays."""
-        if len(self.a) == 0:
-            return np.zeros(0)
-        total, count = self.base.run_sums(value, has)
-        run_t = _mean(total, count, ambient)
-        run_t[self._run_touched >= self._run_len] = -np.inf  # every point of the run is touched
-        t_edge = np.maximum.reduceat(run_t, self.base.starts)
-        if len(self.q_edge):
-            ah = np.asarray(added_has, float)
-            av = np.asarray(added_value, float) * ah
-            nq = len(self.q_edge)
-            q_total = total[self.q_run] + np.bincount(self.rows, weights=av[self.cols], minlength=nq)
-            q_count = count[self.q_run] + np.bincount(self.rows, weights=ah[self.cols], minlength=nq)
-            np.maximum.at(t_edge, self.q_edge, _mean(q_total, q_count, ambient))
-        return t_edge
+        self.update(value, has, added_value, added_has, ambient)
+        return self.t_edge.copy()
+
+
+def _sums_into(out, rows, entry_row, entry_col, x) -> np.ndarray:
+    """out with out[i] = sum of x[entry_col] over the entries of row i, for the rows marked in
+    ``rows`` (in entry order, so the result does not depend on which rows are recomputed)."""
+    sel = rows[entry_row]
+    sums = np.bincount(entry_row[sel], weights=x[entry_col[sel]], minlength=len(out))
+    return np.where(rows, sums, out)
 
 
 def edge_weights(lengths, t_edge, w_dist: float, w_temp: float, floor: float = 1e-9) -> np.ndarray:

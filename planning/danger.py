@@ -25,6 +25,9 @@ import numpy as np
 
 UNKNOWN, KNOWN, MISSING = 0, 1, 2
 
+#: lattice indices below this (in absolute value) are packed into one integer per site
+_HALF = 1 << 30
+
 
 class OnboardMemory:
     """Latest ring reading per lattice site. Units: m, degC, s."""
@@ -54,7 +57,11 @@ class OnboardMemory:
         if len(pos) == 0:
             return np.zeros(0, np.int64)
         ij = np.rint((pos - self.origin) / self.spacing).astype(np.int64)
-        keys, inverse = np.unique(ij, axis=0, return_inverse=True)
+        if np.abs(ij).max() < _HALF:  # one integer per site, ordered as the (i, j) rows are
+            flat, inverse = np.unique((ij[:, 0] + _HALF) * (2 * _HALF) + ij[:, 1] + _HALF, return_inverse=True)
+            keys = np.column_stack([flat // (2 * _HALF) - _HALF, flat % (2 * _HALF) - _HALF])
+        else:
+            keys, inverse = np.unique(ij, axis=0, return_inverse=True)
         inverse = inverse.reshape(-1)
         means = np.bincount(inverse, weights=val) / np.bincount(inverse)
         idx = np.empty(len(keys), np.int64)
@@ -84,7 +91,7 @@ def sensor_values(temps, status, missing_temperature: float) -> tuple[np.ndarray
     status = np.asarray(status).reshape(-1)
     if len(temps) != len(status):
         raise ValueError(f"{len(temps)} temperatures but {len(status)} statuses")
-    if not np.isin(status, (UNKNOWN, KNOWN, MISSING)).all():
+    if not ((status == UNKNOWN) | (status == KNOWN) | (status == MISSING)).all():
         raise ValueError("mote status must be UNKNOWN=0, KNOWN=1 or MISSING=2")
     known = (status == KNOWN) & np.isfinite(temps)
     missing = status == MISSING

@@ -24,12 +24,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from planning.collision import CollisionWorld
 from planning.danger import KNOWN, MISSING, UNKNOWN, OnboardMemory, point_temperatures, sensor_values
 from planning.roadmap import Roadmap
 from planning.search import TargetSearch
-from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights, segment_temperatures
+from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights, point_means, segment_temperatures
+
+#: up to this many candidate start edges are estimated in one go, without bounds first
+_FEW_CANDIDATES = 16
 
 __all__ = ["PlannerConfig", "PlanResult", "TemperaturePlanner", "UNKNOWN", "KNOWN", "MISSING"]
 
@@ -118,6 +122,8 @@ class TemperaturePlanner:
         self._to_goal: tuple[np.ndarray, np.ndarray] | None = None  # (cost, next) per node
         self._free_at: tuple[bytes, float | None] | None = None  # start of the cached sweeps
         self._free = np.zeros(len(g.nodes), np.int8)  # 0 unknown, 1 free, 2 blocked from there
+        self._mote_tree = cKDTree(self.motes)
+        self._site_tree: cKDTree | None = None
 
     # ------------------------------------------------------------- readings
     def update_motes(self, temps, status) -> None:
@@ -219,9 +225,11 @@ class TemperaturePlanner:
 
     def _enter(self, p, radius):
         """The start's best roadmap node: (node, weight (-), T (degC) of the start edge), or why
-        there is none. Candidates follow the roadmap's rule (``Roadmap.connections``); all their
-        edges are estimated at once, but swept for collisions only in order of the total cost
-        through them, up to the first free one."""
+        there is none. Candidates follow the roadmap's rule (``Roadmap.connections``). Many
+        candidates are bounded first (``_start_bounds``): after the four most promising are
+        estimated, only those whose bound does not exceed the best free total are, so the
+        answer is the one estimating them all would give. Edges are swept for collisions only
+        in order of total cost, up to the first free one."""
         c = self.config
         nodes = self.graph.nodes
         cost_to = self._to_goal[0]
@@ -231,15 +239,30 @@ class TemperaturePlanner:
         self._start_cache(p, radius)
         sensors = self.sensors()
         reach = cand[np.isfinite(cost_to[cand])]
-        t = self._start_temperatures(p, nodes[reach], sensors)
-        w = edge_weights(d[reach], t, c.w_dist, c.w_temp)
-        order = np.argsort(w + cost_to[reach], kind="stable")
-        for s in range(0, len(order), 4):
-            batch = order[s:s + 4]
-            free = np.flatnonzero(self._free_from(p, reach[batch], radius))
-            if len(free):
-                q = batch[free[0]]
-                return int(reach[q]), float(w[q]), float(t[q])
+        total = np.full(len(reach), np.inf)
+        w, t = np.zeros(len(reach)), np.zeros(len(reach))
+        done = np.zeros(len(reach), bool)
+
+        def estimate(q):
+            if len(q) == 0:
+                return
+            t[q] = self._start_temperatures(p, nodes[reach[q]], sensors)
+            w[q] = edge_weights(d[reach[q]], t[q], c.w_dist, c.w_temp)
+            total[q] = w[q] + cost_to[reach[q]]
+            done[q] = True
+
+        if len(reach) <= _FEW_CANDIDATES:
+            estimate(np.arange(len(reach)))
+        else:  # bound every candidate, estimate the most promising, then all that can still win
+            bound = edge_weights(d[reach], self._start_bounds(p, nodes[reach], sensors), c.w_dist, c.w_temp)
+            bound += cost_to[reach]
+            estimate(np.argsort(bound, kind="stable")[:4])
+            best = self._first_free(p, reach, total, done, radius)
+            limit = total[best] if best is not None else np.inf
+            estimate(np.flatnonzero(~done & (bound <= limit)))
+        q = self._first_free(p, reach, total, done, radius)
+        if q is not None:
+            return int(reach[q]), float(w[q]), float(t[q])
         # no candidate with a route to the goal has a free edge: which failure is it?
         if self._free_from(p, cand, radius).any():
             return "the goal is cut off from the start on the roadmap"
@@ -254,6 +277,48 @@ class TemperaturePlanner:
                 t = float(self._start_temperatures(p, nodes[[j]], sensors)[0])
                 return j, float(edge_weights(d[[j]], t, c.w_dist, c.w_temp)[0]), t
         return "start position cannot be connected to the roadmap"
+
+    def _first_free(self, p, reach, total, done, radius):
+        """Position in ``reach`` of the estimated candidate with the least total whose edge is
+        free (ties to the lower position), or None."""
+        est = np.flatnonzero(done)
+        est = est[np.argsort(total[est], kind="stable")]
+        for s in range(0, len(est), 4):
+            batch = est[s:s + 4]
+            free = np.flatnonzero(self._free_from(p, reach[batch], radius))
+            if len(free):
+                return int(batch[free[0]])
+        return None
+
+    def _near_pairs(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(point, sensor) index pairs holding every sensor that covers a point (sensor ids as in
+        ``sensors``), from k-d trees over the motes and the remembered sites (slack 1e-9 m)."""
+        c = self.config
+        if self._site_tree is None or self._site_tree.n != len(self.memory):
+            self._site_tree = cKDTree(self.memory.sites)
+        at = cKDTree(points)
+        ii, kk = [], []
+        for tree, radius, offset in ((self._mote_tree, c.mote_radius, 0),
+                                     (self._site_tree, c.onboard_radius, len(self.motes))):
+            if tree.n:
+                found = at.sparse_distance_matrix(tree, radius * (1 + 1e-9) + 1e-9, output_type="ndarray")
+                ii.append(found["i"]), kk.append(found["j"] + offset)
+        return np.concatenate(ii or [np.zeros(0, np.int64)]), np.concatenate(kk or [np.zeros(0, np.int64)])
+
+    def _start_bounds(self, p, ends, sensors) -> np.ndarray:
+        """Lower bounds (degC) of the T of the edges p -> ends[i]: the estimate at three of their
+        points (first, middle, last), which the edge's maximum includes (``point_means`` gives
+        the value the edge's run through such a point has)."""
+        c = self.config
+        xy, r, value, has = sensors
+        n = c.n_points
+        t_mid, t_end = (n // 2 - 1) / (n - 1), (n - 1) / (n - 1)  # as ``coverage_intervals`` places points
+        dx, dy = ends[:, 0] - p[0], ends[:, 1] - p[1]
+        pts = np.concatenate([p[None], np.column_stack([p[0] + t_mid * dx, p[1] + t_mid * dy]),
+                              np.column_stack([p[0] + t_end * dx, p[1] + t_end * dy])])
+        at = point_means(pts, xy, r, value, has, c.ambient, self._near_pairs(pts))
+        m = len(ends)
+        return np.maximum(np.maximum(at[0], at[1:m + 1]), at[m + 1:])
 
     def _start_cache(self, p, radius) -> None:
         """Forget the cached start sweeps unless they were made from this very start and radius."""

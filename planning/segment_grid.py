@@ -62,10 +62,13 @@ class SegmentGrid:
         rows = np.arange(i0, i1 + 1) * ny
         start, stop = self._ptr[rows + j0], self._ptr[rows + j1 + 1]
         counts = stop - start
-        idx = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        mark = np.zeros(len(self.lo), bool)
-        mark[self._seg[idx]] = True
-        seg = np.flatnonzero(mark)
+        if 2 * counts.sum() > len(self.lo):  # a coarse grid: scanning all is cheaper
+            seg = np.arange(len(self.lo))
+        else:
+            idx = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+            mark = np.zeros(len(self.lo), bool)
+            mark[self._seg[idx]] = True
+            seg = np.flatnonzero(mark)
         s_lo, s_hi = self.lo[seg], self.hi[seg]
         meet = (s_lo[:, 0] <= hi[0]) & (s_hi[:, 0] >= lo[0]) & (s_lo[:, 1] <= hi[1]) & (s_hi[:, 1] >= lo[1])
         return seg[meet]

@@ -140,6 +140,28 @@ class EdgeCoverage:
         return np.maximum.reduceat(_mean(total, count, ambient), self.starts)
 
 
+def point_means(points, sensor_xy, sensor_r, value, has, ambient: float, pairs=None) -> np.ndarray:
+    """Danger estimate (degC) at (P, 2) points by the pointwise rule, summed in sensor order:
+    the value ``EdgeCoverage`` and ``segment_temperatures`` give the run holding such a point.
+    pairs: optional candidate (point, sensor) index arrays holding every covering pair (the rule
+    is applied to them); by default every pair is tested."""
+    pts = np.asarray(points, float).reshape(-1, 2)
+    s = np.asarray(sensor_xy, float).reshape(-1, 2)
+    r2 = np.asarray(sensor_r, float).reshape(-1) ** 2
+    if pairs is None:
+        cover = (pts[:, 0, None] - s[None, :, 0]) ** 2 + (pts[:, 1, None] - s[None, :, 1]) ** 2 <= r2[None, :]
+        i, k = np.nonzero(cover)
+    else:
+        key = _unique(np.asarray(pairs[0], np.int64) * len(s) + np.asarray(pairs[1], np.int64))
+        i, k = key // len(s), key % len(s)  # by point, then sensor
+        ok = (pts[i, 0] - s[k, 0]) ** 2 + (pts[i, 1] - s[k, 1]) ** 2 <= r2[k]
+        i, k = i[ok], k[ok]
+    h = np.asarray(has, float)
+    total = np.bincount(i, weights=(np.asarray(value, float) * h)[k], minlength=len(pts))
+    count = np.bincount(i, weights=h[k], minlength=len(pts))
+    return _mean(total, count, ambient)
+
+
 def _run_layout(n_edges: int, n_points: int, intervals):
     """Runs of equal covering sets from ``coverage_intervals`` output: (rows, cols) of the
     (run, sensor) pairs, each run's sensors in increasing order; first run of each edge (E,);
@@ -264,10 +286,15 @@ class EdgeTemperatures:
         np.cumsum(np.bincount(set_sensor, minlength=self.n_fixed), out=self._sensor_ptr[1:])
         self._set_total = np.zeros(n_sets)
         self._set_count = np.zeros(n_sets)
-        # runs, sorted by key; cells 0 .. n_sets - 1 are the fixed sets with no added sensor
-        self._run_key = base.run_keys.copy()
-        self._run_cell = run_set.astype(np.int64)
-        self._run_edge = self._run_key // self._span
+        # runs in two key-sorted arrays: the fixed sensors' runs (whose keys never change) and the
+        # runs that cuts by added sensors started; cells 0 .. n_sets - 1 are the fixed sets alone
+        self._base_key = base.run_keys
+        self._base_cell = run_set.astype(np.int64)
+        self._base_edge = self._base_key // self._span
+        self._base_ptr = np.append(base.starts, len(self._base_key))  # runs of edge e: ptr[e] .. ptr[e + 1]
+        self._cut_key = np.zeros(0, np.int64)
+        self._cut_cell = np.zeros(0, np.int64)
+        self._cut_edge = np.zeros(0, np.int64)
         self._cell_base = _Growable(np.arange(n_sets))
         self._cell_ptr = _Growable(np.zeros(n_sets + 1, np.int64))  # added sensors of each cell (CSR)
         self._entry_cell = _Growable(np.zeros(0, np.int64))
@@ -288,7 +315,7 @@ class EdgeTemperatures:
 
     @property
     def n_runs(self) -> int:
-        return len(self._run_key)
+        return len(self._base_key) + len(self._cut_key)
 
     # ------------------------------------------------------------- sensors
     def add_sensors(self, xy, r) -> None:
@@ -314,27 +341,36 @@ class EdgeTemperatures:
         lo_key = e * span + first
         hi_key = e * span + last + 1
         cut = _unique(np.concatenate([lo_key, hi_key[last + 1 < self.n]]))
-        pos = np.searchsorted(self._run_key, cut)
-        fresh = self._run_key[np.minimum(pos, len(self._run_key) - 1)] != cut
-        fresh |= pos == len(self._run_key)
-        cut, pos = cut[fresh], pos[fresh]
-        if len(cut):  # a cut inside a run starts a new run in the same cell (every edge has a run at 0)
-            at = pos + np.arange(len(cut))  # where the new runs land
-            kept = np.ones(len(self._run_key) + len(cut), bool)
-            kept[at] = False
-            for name, value in (("_run_cell", self._run_cell[pos - 1]), ("_run_key", cut), ("_run_edge", cut // span)):
-                old = getattr(self, name)
-                grown = np.empty(len(kept), old.dtype)
-                grown[kept] = old
-                grown[at] = value
-                setattr(self, name, grown)
-        r0 = np.searchsorted(self._run_key, lo_key)
-        counts = np.searchsorted(self._run_key, hi_key) - r0
-        covered = _ranges(r0, counts)
+        bk, ck = self._base_key, self._cut_key
+        pb = np.searchsorted(bk, cut, side="right") - 1  # the base run at or before (every edge has one at 0)
+        pc = np.searchsorted(ck, cut)
+        prev = np.maximum(pc - 1, 0)
+        if len(ck):
+            fresh = (bk[pb] != cut) & ((pc == len(ck)) | (ck[np.minimum(pc, len(ck) - 1)] != cut))
+            from_cut = (pc > 0) & (ck[prev] > bk[pb])  # the run holding the cut started at an earlier cut
+            inherit = np.where(from_cut, self._cut_cell[prev], self._base_cell[pb])
+        else:
+            fresh = bk[pb] != cut
+            inherit = self._base_cell[pb]
+        if fresh.any():  # a cut inside a run starts a new run in the same cell
+            cut, pc, inherit = cut[fresh], pc[fresh], inherit[fresh]
+            self._cut_key = np.insert(ck, pc, cut)
+            self._cut_cell = np.insert(self._cut_cell, pc, inherit)
+            self._cut_edge = np.insert(self._cut_edge, pc, cut // span)
+        nb = len(bk)
+        b0 = np.searchsorted(bk, lo_key)
+        b_count = np.searchsorted(bk, hi_key) - b0
+        c0 = np.searchsorted(self._cut_key, lo_key)
+        c_count = np.searchsorted(self._cut_key, hi_key) - c0
+        covered = np.concatenate([_ranges(b0, b_count), nb + _ranges(c0, c_count)])  # run ids: base, then cut
         runs = _unique(covered)
+        bit = np.left_shift(np.uint64(1), k.astype(np.uint64))
         mask = np.zeros(len(runs), np.uint64)
-        np.bitwise_or.at(mask, np.searchsorted(runs, covered), np.repeat(np.left_shift(np.uint64(1), k.astype(np.uint64)), counts))
-        old = self._run_cell[runs]
+        np.bitwise_or.at(mask, np.searchsorted(runs, covered), np.concatenate([np.repeat(bit, b_count), np.repeat(bit, c_count)]))
+        in_base = runs < nb
+        old = np.empty(len(runs), np.int64)
+        old[in_base] = self._base_cell[runs[in_base]]
+        old[~in_base] = self._cut_cell[runs[~in_base] - nb]
         order = np.lexsort((mask, old))
         so, sm = old[order], mask[order]
         head = np.concatenate([[True], (so[1:] != so[:-1]) | (sm[1:] != sm[:-1])])
@@ -342,7 +378,8 @@ class EdgeTemperatures:
         c0 = self.n_cells
         moved = np.empty(len(runs), np.int64)
         moved[order] = c0 + group
-        self._run_cell[runs] = moved
+        self._base_cell[runs[in_base]] = moved[in_base]
+        self._cut_cell[runs[~in_base] - nb] = moved[~in_base]
         # the new cells: an old cell's added sensors, then the mask's sensors, in id order
         uo, um = so[head], sm[head]
         n_new = len(uo)
@@ -422,18 +459,21 @@ class EdgeTemperatures:
         elif len(differ):
             hit = np.zeros(n_cells, bool)
             hit[differ] = True
-            dirty[self._run_edge[hit[self._run_cell]]] = True
+            dirty[self._base_edge[hit[self._base_cell]]] = True
+            dirty[self._cut_edge[hit[self._cut_cell]]] = True
         edges = np.flatnonzero(dirty)
         if 8 * len(edges) > len(dirty):
             t_edge = np.full(len(dirty), -np.inf)
-            np.maximum.at(t_edge, self._run_edge, cell_t[self._run_cell])
+            np.maximum.at(t_edge, self._base_edge, cell_t[self._base_cell])
+            np.maximum.at(t_edge, self._cut_edge, cell_t[self._cut_cell])
             self.t_edge = t_edge
         elif len(edges):
-            r0 = np.searchsorted(self._run_key, edges * self._span)
-            r1 = np.searchsorted(self._run_key, (edges + 1) * self._span)
-            runs = _ranges(r0, r1 - r0)
+            runs = _ranges(self._base_ptr[edges], self._base_ptr[edges + 1] - self._base_ptr[edges])
+            c0 = np.searchsorted(self._cut_key, edges * self._span)
+            cuts = _ranges(c0, np.searchsorted(self._cut_key, (edges + 1) * self._span) - c0)
             self.t_edge[edges] = -np.inf
-            np.maximum.at(self.t_edge, self._run_edge[runs], cell_t[self._run_cell[runs]])
+            np.maximum.at(self.t_edge, self._base_edge[runs], cell_t[self._base_cell[runs]])
+            np.maximum.at(self.t_edge, self._cut_edge[cuts], cell_t[self._cut_cell[cuts]])
         dirty[:] = False
         return edges
 

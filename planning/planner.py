@@ -141,9 +141,7 @@ class TemperaturePlanner:
 
     def add_onboard(self, positions, temps, t: float) -> None:
         """Ring readings (positions (16, 2) m, temps (16,) degC) taken at time t (s); remembered."""
-        new = self.memory.add(positions, temps, t)
-        if len(new):
-            self._model.add_sensors(self.memory.sites[new], np.full(len(new), self.config.onboard_radius))
+        self.memory.add(positions, temps, t)  # new sites reach the edge model at the next refresh
         self._stale = True
 
     def sensors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -170,6 +168,9 @@ class TemperaturePlanner:
         if not self._stale:
             return
         c = self.config
+        n_model = self._model.n_added
+        if len(self.memory) > n_model:  # sites created since: one batch, however many readings
+            self._model.add_sensors(self.memory.sites[n_model:], np.full(len(self.memory) - n_model, c.onboard_radius))
         edges = self._model.update(self._mote_value, self._mote_has, self.memory.temps,
                                    np.ones(len(self.memory), bool), c.ambient)
         if len(edges) == len(self._w):  # every edge re-evaluated: whole arrays, no gathers
@@ -256,7 +257,7 @@ class TemperaturePlanner:
         else:  # bound every candidate, estimate the most promising, then all that can still win
             bound = edge_weights(d[reach], self._start_bounds(p, nodes[reach], sensors), c.w_dist, c.w_temp)
             bound += cost_to[reach]
-            estimate(np.argsort(bound, kind="stable")[:4])
+            estimate(np.argsort(bound, kind="stable")[:8])
             best = self._first_free(p, reach, total, done, radius)
             limit = total[best] if best is not None else np.inf
             estimate(np.flatnonzero(~done & (bound <= limit)))
@@ -283,8 +284,8 @@ class TemperaturePlanner:
         free (ties to the lower position), or None."""
         est = np.flatnonzero(done)
         est = est[np.argsort(total[est], kind="stable")]
-        for s in range(0, len(est), 4):
-            batch = est[s:s + 4]
+        for s in range(0, len(est), 2):
+            batch = est[s:s + 2]
             free = np.flatnonzero(self._free_from(p, reach[batch], radius))
             if len(free):
                 return int(batch[free[0]])

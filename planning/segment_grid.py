@@ -21,6 +21,9 @@ class SegmentGrid:
         b = np.asarray(b, float).reshape(-1, 2)
         self.lo = np.minimum(a, b)
         self.hi = np.maximum(a, b)
+        self._ax, self._ay = a[:, 0].copy(), a[:, 1].copy()
+        self._dx, self._dy = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+        self._dd = np.maximum(self._dx * self._dx + self._dy * self._dy, 1e-300)
         n = len(a)
         if n == 0:
             self.origin, self.cell, self.shape = np.zeros(2), 1.0, (1, 1)
@@ -49,7 +52,21 @@ class SegmentGrid:
 
     def _index(self, xy: np.ndarray) -> np.ndarray:
         ij = np.floor((xy - self.origin) / self.cell).astype(np.int64)
-        return np.clip(ij, 0, np.array(self.shape) - 1)
+        return np.minimum(np.maximum(ij, 0), np.array(self.shape) - 1)
+
+    def _candidates(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray | None:
+        """Segments in the cells the box [lo, hi] meets (a superset), or None for all."""
+        (i0, j0), (i1, j1) = self._index(lo), self._index(hi)
+        ny = self.shape[1]
+        rows = np.arange(i0, i1 + 1) * ny
+        start, stop = self._ptr[rows + j0], self._ptr[rows + j1 + 1]
+        counts = stop - start
+        if 2 * counts.sum() > len(self.lo):  # a coarse grid: scanning all is cheaper
+            return None
+        idx = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        mark = np.zeros(len(self.lo), bool)
+        mark[self._seg[idx]] = True
+        return np.flatnonzero(mark)
 
     def query(self, lo, hi) -> np.ndarray:
         """Sorted indices of the segments whose bounding boxes meet the box [lo, hi] ((2,) m)."""
@@ -57,31 +74,23 @@ class SegmentGrid:
         hi = np.asarray(hi, float).reshape(2)
         if len(self._seg) == 0 or (hi < self.origin).any():
             return np.zeros(0, np.int64)
-        (i0, j0), (i1, j1) = self._index(lo), self._index(hi)
-        ny = self.shape[1]
-        rows = np.arange(i0, i1 + 1) * ny
-        start, stop = self._ptr[rows + j0], self._ptr[rows + j1 + 1]
-        counts = stop - start
-        if 2 * counts.sum() > len(self.lo):  # a coarse grid: scanning all is cheaper
-            seg = np.arange(len(self.lo))
-        else:
-            idx = np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-            mark = np.zeros(len(self.lo), bool)
-            mark[self._seg[idx]] = True
-            seg = np.flatnonzero(mark)
-        s_lo, s_hi = self.lo[seg], self.hi[seg]
+        seg = self._candidates(lo, hi)
+        s_lo, s_hi = (self.lo, self.hi) if seg is None else (self.lo[seg], self.hi[seg])
         meet = (s_lo[:, 0] <= hi[0]) & (s_hi[:, 0] >= lo[0]) & (s_lo[:, 1] <= hi[1]) & (s_hi[:, 1] >= lo[1])
-        return seg[meet]
+        return np.flatnonzero(meet) if seg is None else seg[meet]
 
-    def near(self, centre, radius: float, a, b) -> np.ndarray:
-        """Sorted indices of the segments a[i] -> b[i] (the ones the grid was built from) that
-        pass within ``radius`` (m, with a relative slack of 1e-9) of ``centre``."""
+    def near(self, centre, radius: float) -> np.ndarray:
+        """Sorted indices of the segments that pass within ``radius`` (m, with a relative slack
+        of 1e-9) of ``centre``."""
         c = np.asarray(centre, float).reshape(2)
-        seg = self.query(c - radius, c + radius)
-        pa, pb = a[seg], b[seg]
-        dx, dy = pb[:, 0] - pa[:, 0], pb[:, 1] - pa[:, 1]
-        rx, ry = c[0] - pa[:, 0], c[1] - pa[:, 1]
-        t = np.clip((rx * dx + ry * dy) / np.maximum(dx * dx + dy * dy, 1e-300), 0.0, 1.0)
+        if len(self._seg) == 0:
+            return np.zeros(0, np.int64)
+        seg = self._candidates(c - radius, c + radius)
+        ax, ay, dx, dy, dd = (self._ax, self._ay, self._dx, self._dy, self._dd) if seg is None else (
+            self._ax[seg], self._ay[seg], self._dx[seg], self._dy[seg], self._dd[seg])
+        rx, ry = c[0] - ax, c[1] - ay
+        t = np.minimum(np.maximum((rx * dx + ry * dy) / dd, 0.0), 1.0)
         ex, ey = rx - t * dx, ry - t * dy
         reach = radius * (1 + 1e-9) + 1e-9
-        return seg[ex * ex + ey * ey <= reach * reach]
+        close = ex * ex + ey * ey <= reach * reach
+        return np.flatnonzero(close) if seg is None else seg[close]

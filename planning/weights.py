@@ -263,8 +263,9 @@ class EdgeTemperatures:
     proportional to the points it covers, found through a grid over the edges); a change of
     readings re-evaluates only the cells holding a changed sensor and the edges with runs in a
     cell whose temperature changed. Sums are always taken afresh in one order (fixed sensors by
-    id, then added ones by id), so T_edge does not depend on the history of ``update`` calls and
-    equals the pointwise mean exactly as ``EdgeCoverage`` computes it.
+    id, then added ones by id), so T_edge depends neither on the history of ``update`` calls nor
+    on how the added sensors were grouped into ``add_sensors`` calls, and equals the pointwise
+    mean exactly as ``EdgeCoverage`` computes it.
     """
 
     def __init__(self, a, b, n_points: int, sensor_xy, sensor_r):
@@ -328,7 +329,7 @@ class EdgeTemperatures:
             sl = slice(s, s + _CHUNK)
             cxy, cr = xy[sl], r[sl]
             centre = (cxy.min(axis=0) + cxy.max(axis=0)) / 2
-            edges = self._grid.near(centre, float((np.hypot(*(cxy - centre).T) + cr).max()), self.a, self.b)
+            edges = self._grid.near(centre, float((np.hypot(*(cxy - centre).T) + cr).max()))
             if len(edges) == 0:
                 continue
             e, k, first, last = coverage_intervals(self.a[edges], self.b[edges], cxy, cr, self.n)
@@ -385,7 +386,7 @@ class EdgeTemperatures:
         n_new = len(uo)
         cell_ptr = self._cell_ptr.view()
         old_len = cell_ptr[uo + 1] - cell_ptr[uo]
-        bits = (um[:, None] >> np.arange(_CHUNK, dtype=np.uint64)[None, :]) & np.uint64(1)
+        bits = (um[:, None] >> np.arange(int(k.max()) + 1, dtype=np.uint64)[None, :]) & np.uint64(1)
         bit_row, bit = np.nonzero(bits)
         cells = np.concatenate([np.repeat(np.arange(n_new), old_len), bit_row])
         sensors = np.concatenate([self._entry_sensor.view()[_ranges(cell_ptr[uo], old_len)], k0 + bit])

@@ -185,7 +185,7 @@ def test_segment_grid_finds_exactly_the_segments_near_a_point():
         d = b - a
         t = np.clip(((c - a) * d).sum(1) / (d ** 2).sum(1), 0, 1)
         dist = np.hypot(*(a + t[:, None] * d - c).T)
-        got = grid.near(c, rad, a, b)
+        got = grid.near(c, rad)
         np.testing.assert_array_equal(got, np.flatnonzero(dist <= rad + 1e-7))
         lo, hi = np.minimum(a, b), np.maximum(a, b)
         box = np.flatnonzero(((lo <= c + rad) & (hi >= c - rad)).all(1))

@@ -4,12 +4,14 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from planning import KNOWN, MISSING, UNKNOWN, CollisionWorld, PlannerConfig, Roadmap, RoadmapConfig, TemperaturePlanner
+from planning import KNOWN, MISSING, UNKNOWN, CollisionWorld, Roadmap, RoadmapConfig, TemperaturePlanner
 from planning.danger import point_temperatures
 from planning.search import TargetSearch, shortest_path
 from planning.segment_grid import SegmentGrid
 from planning.weights import EdgeCoverage, EdgeTemperatures, coverage_intervals, edge_points, edge_weights
 from simulation.environment import Box
+
+ROBOT_RADIUS = 0.3  # m, a disc robot for these tests (the Pioneer's comes from its MJCF)
 
 ARENA = (0.0, 0.0, 60.0, 60.0)
 RING = np.column_stack([np.cos(np.arange(16) * np.pi / 8), np.sin(np.arange(16) * np.pi / 8)])
@@ -72,7 +74,7 @@ def _fresh(world, rm, goal, motes, history, upto):
 
 @pytest.mark.parametrize("connection,n_nodes", [("full", 50), ("knn", 160)])
 def test_every_incremental_replan_equals_a_planner_built_from_scratch(connection, n_nodes):
-    world = CollisionWorld([Box(30.0, 42.0, 6.0, 4.0), Box(15.0, 30.0, 3.0, 10.0)], ARENA)
+    world = CollisionWorld([Box(30.0, 42.0, 6.0, 4.0), Box(15.0, 30.0, 3.0, 10.0)], ARENA, ROBOT_RADIUS)
     rm = Roadmap.build(world, RoadmapConfig(n_nodes=n_nodes, connection=connection, k=6, seed=3))
     goal = (55.0, 52.0)
     history = _history(np.random.default_rng(7), 30)
@@ -140,7 +142,7 @@ def test_edge_temperatures_follow_changes_exactly_and_match_the_pointwise_refere
 
 
 def test_start_next_to_a_wall_falls_back_to_the_nearest_free_node_as_the_roadmap_does():
-    world = CollisionWorld([Box(30.0, 30.0, 1.0, 50.0)], ARENA)
+    world = CollisionWorld([Box(30.0, 30.0, 1.0, 50.0)], ARENA, ROBOT_RADIUS)
     rm = Roadmap.build(world, RoadmapConfig(n_nodes=120, connection="knn", k=3, seed=1))
     pl = TemperaturePlanner(rm, world, (50.0, 30.0), MOTES)
     pl.update_motes(np.full(len(MOTES), 40.0), np.full(len(MOTES), KNOWN))

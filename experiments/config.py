@@ -229,6 +229,9 @@ class RunConfig:
                 raise ValueError(f"--set {a!r}: expected section.key=value")
             if section not in d:
                 raise ValueError(f"--set {a!r}: unknown section {section!r} (sections: {', '.join(d)})")
+            if name in DERIVED.get(section, {}):
+                raise ValueError(f"--set {a!r}: {section}.{name} follows run.{DERIVED[section][name]}; "
+                                 f"set run.{DERIVED[section][name]} instead")
             if name not in d[section]:
                 raise ValueError(f"--set {a!r}: unknown key {name!r} in [{section}]")
             d[section][name] = parse_value(raw.strip())

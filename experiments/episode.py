@@ -319,7 +319,7 @@ class Episode:
         if plan.found:
             true_peak = plan.max_temperature if plan.depart is not None else self.true_peak(plan.path)
             p.route_peaks = (plan.max_temperature, true_peak)
-            self.path = plan.path if plan.depart is None else _to_next_wait(plan.path)
+            self.path = plan.path if plan.depart is None else self._timed_path(plan.path)
             self.tracker.set_path(self.path)
         else:
             p.route_peaks = (math.nan, math.nan)
@@ -336,6 +336,16 @@ class Episode:
         pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
         times = self.t + along / self.cfg.run.max_speed
         return float(self.fire.sample_along(pts, times).max())
+
+    def _timed_path(self, path: np.ndarray) -> np.ndarray:
+        """What the tracker drives of a timed plan: up to its next waiting point; with none left,
+        the whole path and the last step from its arrival node onto the goal itself (with the bare
+        footprint, as a goal near a wall needs)."""
+        head = _to_next_wait(path)
+        if len(head) == len(path) and np.hypot(*(self.goal - path[-1])) > 1e-9 \
+                and self.collision.segment_free(path[-1], self.goal, self.collision.robot_radius):
+            head = np.vstack([path, self.goal])
+        return head
 
     @property
     def waiting(self) -> bool:

@@ -16,21 +16,25 @@ class NetworkConfig:
     s; every receiver loses a packet independently with probability ``loss`` (no ARQ).
     Queries: one every ``query_period`` s centred at the robot, radius ``query_range`` m (inf =
     global), motes answer every ``t_p`` s until ``t_r + dt``.
-    Border-response: ``border_threshold`` degC; a parent declares a child missing after
-    ``silence_ticks`` of its own data periods without hearing it. A quiet (flag-off) mote forwards
-    a heartbeat often enough that all of its tries within one robot timeout window (below) are
-    lost with chance at most ``heartbeat_miss``, given ``loss`` and its hop depth, and at least
-    ``heartbeat_min_tries`` times per window (``network.mote.heartbeat_period``: at the defaults
-    every 32 s at depth 1, 8.2 s at depth 5, 2.3 s at depth 10, every message beyond); a parent
-    waits until a live child's broadcasts would all be lost with that chance before reporting it
-    (``network.mote.report_periods``: 9 periods at loss 0.2, ``silence_ticks`` at loss 0).
+    Border-response (rules in ``network.mote``): ``border_threshold`` degC; a parent declares a
+    child missing after ``silence_ticks`` of its own data periods without hearing it, more on a
+    lossy channel (``network.mote.report_periods``: 9 periods at loss 0.2), and lists it in
+    ``network.mote.report_tries`` messages, enough that one gets through with chance at least
+    ``1 - report_miss``. Liveness is aggregated: every data message carries the ids of the
+    quiet-low motes its sender knows alive in the current ``liveness_epoch`` s, in a
+    ``payload_bytes`` packet (``network.messages.data_layout``); depth-1 quiet-low motes relay it
+    to the robot every ``network.mote.relay_period`` s; quiet-high motes (never listed) forward
+    heartbeats so that all tries in one robot timeout window are lost with chance at most
+    ``heartbeat_miss`` given the loss and their depth, at least ``heartbeat_min_tries`` a window.
     Failures: a mote dies above ``destroy_temperature`` degC; a ``failure_rate`` fraction breaks at
     ``failure_time`` s; a ``lying_fraction`` of motes report ``lie_value`` (stuck, degC) or their
     reading plus ``lie_value`` (offset, degC).
-    Robot view: a mote whose last delivered message was meant to be followed by more (border flag on,
-    or any spatiotemporal message) is declared missing after ``missing_after`` query periods of
-    silence; a quiet border-response mote after ``quiet_missing_after`` query periods; a parent's
-    report keeps a mote missing for ``missing_after`` query periods after the last report.
+    Robot view (``network.robot_view``): a mote whose last delivered message was meant to be
+    followed by more (border flag on, or any spatiotemporal message) is declared missing after
+    ``network.robot_view.flagged_window`` s of silence (``missing_after`` query periods; with
+    ``flagged_miss`` > 0, longer where loss and hop count make that much silence of a live mote
+    likelier than ``flagged_miss``); a quiet one after ``quiet_missing_after`` query periods; a
+    parent's report keeps a mote missing until the robot hears of it again.
     Energy per packet, MICA2-like: Crossbow's MPR/MIB manual gives 12 mA transmitting and 8 mA
     receiving at 3 V; a 36-byte TinyOS packet at 38.4 kbaud Manchester-coded (19.2 kbit/s) is
     15 ms on air, so 3 V * 12 mA * 15 ms = 0.54 mJ to send, 3 V * 8 mA * 15 ms = 0.36 mJ to
@@ -58,6 +62,10 @@ class NetworkConfig:
     quiet_missing_after: float = 30.0
     heartbeat_miss: float = 1e-6
     heartbeat_min_tries: int = 3
+    report_miss: float = 0.01
+    flagged_miss: float = 0.0
+    liveness_epoch: float = 40.0
+    payload_bytes: int = 29
     tx_energy_mj: float = 0.54
     rx_energy_mj: float = 0.36
 
@@ -99,10 +107,22 @@ class NetworkConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 bad(name, "must be an integer >= 1")
-        v = self.heartbeat_miss
-        if not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
-            bad("heartbeat_miss", "must be a probability in (0, 1)")
+        for name in ("heartbeat_miss", "report_miss"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not 0.0 < v < 1.0:
+                bad(name, "must be a probability in (0, 1)")
+        v = self.flagged_miss
+        if not isinstance(v, (int, float)) or not 0.0 <= v < 1.0:
+            bad("flagged_miss", "must be 0 (a fixed flagged timeout) or a probability in (0, 1)")
         for name in ("missing_after", "quiet_missing_after"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 bad(name, "must be a finite number of query periods > 0")
+        v = self.liveness_epoch
+        if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            bad("liveness_epoch", "must be a finite number of s > 0")
+        if v >= (self.quiet_missing_after - 1) * self.query_period:
+            bad("liveness_epoch", "must be shorter than (quiet_missing_after - 1) query periods, or listed motes go missing")
+        v = self.payload_bytes
+        if not isinstance(v, int) or isinstance(v, bool) or v < 16:
+            bad("payload_bytes", "must be an integer >= 16 (a 10-byte header, missing ids and a bitmap)")

@@ -24,7 +24,9 @@ class Delivery:
     True under the spatiotemporal strategy, where every message is forwarded). ``missing``: ids the
     originating mote, as a parent, reports it stopped hearing. ``hops``: transmissions it took.
     ``query``, ``query_center`` (m), ``query_radius`` (m): the query it answers, as the robot's
-    mote (which issued it) knows it.
+    mote (which issued it) knows it. ``alive``: ids the originating mote vouches were alive and
+    quiet below the threshold at some time since ``alive_since`` s (its liveness bitmap and the
+    start of its epoch, ``network.mote``).
     """
 
     mote_id: int
@@ -38,6 +40,38 @@ class Delivery:
     query: int = -1
     query_center: tuple[float, float] = (math.nan, math.nan)
     query_radius: float = math.inf
+    alive: tuple[int, ...] = ()
+    alive_since: float = -math.inf
+
+
+# A data message's payload (bytes): the TinyOS 1.x MICA2 packet carries TOSH_DATA_LENGTH = 29
+# payload bytes (36 on air with the 5-byte header and 2-byte CRC). Header: origin id 2, reading 2
+# (0.1 degC), reading time 2 (0.01 s after the query's issue), query id 2, flags 1 (border flag,
+# kind), hop count 1. Then the missing ids (1 count byte, 2 bytes each) and the liveness bitmap
+# (2 bytes: its first id; then 1 bit per id). The bitmap's epoch is that of the reading time.
+DATA_HEADER_BYTES = 10
+MISSING_COUNT_BYTES, ID_BYTES = 1, 2
+BITMAP_START_BYTES = 2
+
+
+def data_layout(payload_bytes: int, n_missing: int) -> dict:
+    """Bytes of each part of a data message with ``n_missing`` ids, and the bitmap's ids."""
+    used = DATA_HEADER_BYTES + MISSING_COUNT_BYTES + ID_BYTES * n_missing + BITMAP_START_BYTES
+    return {"header": DATA_HEADER_BYTES, "missing": MISSING_COUNT_BYTES + ID_BYTES * n_missing,
+            "bitmap_start": BITMAP_START_BYTES, "bitmap_ids": max(0, 8 * (payload_bytes - used))}
+
+
+def liveness_bits(payload_bytes: int, n_missing) -> np.ndarray:
+    """Ids a liveness bitmap covers (int array per message) next to ``n_missing`` missing ids:
+    ``8 * (payload - 10 - 1 - 2 n - 2)``; 128, 112, 96 for 0, 1, 2 ids at 29 bytes."""
+    n = np.asarray(n_missing, dtype=np.int64)
+    used = DATA_HEADER_BYTES + MISSING_COUNT_BYTES + ID_BYTES * n + BITMAP_START_BYTES
+    return np.maximum(0, 8 * (payload_bytes - used))
+
+
+def max_missing(payload_bytes: int) -> int:
+    """Missing ids one data message can list: ``(payload - 10 - 1) // 2`` (9 at 29 bytes)."""
+    return (payload_bytes - DATA_HEADER_BYTES - MISSING_COUNT_BYTES) // ID_BYTES
 
 
 @dataclass(frozen=True)

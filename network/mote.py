@@ -1,30 +1,60 @@
 """Mote application logic, vectorised over motes, written against what the radio delivers.
 
 Each mote keeps what it overheard: its neighbours' latest own readings and when it last heard
-each node at all, and which nodes addressed data to it (its children, per query). The simulator
-calls :meth:`MoteLogic.heard` / :meth:`MoteLogic.addressed` for receptions and
+each node at all, which nodes addressed data to it (its children, per query), and which quiet
+motes it has evidence are alive (below). The simulator calls :meth:`MoteLogic.heard`,
+:meth:`MoteLogic.addressed` and :meth:`MoteLogic.overheard` for receptions and
 :meth:`MoteLogic.originate` at each mote's data period.
 
 Border-response rules (SPEC section 3, decisions documented here):
+
 - flag: own reading and the neighbours' readings overheard in the last ``silence_ticks * t_p``
   s all below or all at/above the threshold -> off; mixed -> on; a mote's first data message
-  ever, or nothing heard recently -> on (the flag starts on); any missing child -> on.
-- forwarding: a message with its flag on is always forwarded. A flag-off message is forwarded
-  only when the mote owes the robot a sign of life (the robot declares a mote missing after a
-  bounded silence, see ``network.robot_view``): for one flagged timeout window
-  (``missing_after`` query periods) after its flag turned off, a *flag-change* forward (the
-  robot may still hold a flagged reading and its shorter timeout); afterwards a *heartbeat*.
-  Both are timed by :func:`heartbeat_period` from that window, the loss and the mote's hop
-  depth, so that a live quiet mote is not declared missing; the first flag-off message after a
-  flagged one is always forwarded (the robot learns at once that the mote went quiet). Every
-  other flag-off message is only broadcast: neighbours and the parent overhear it.
+  ever, or nothing heard recently -> on (the flag starts on); a missing child still being
+  reported (below) -> on. A quiet mote is *quiet-low* when its own reading is below the
+  threshold (the safe zone), *quiet-high* otherwise (inside the fire, all neighbours hot too).
+- aggregated liveness: time is cut into epochs of ``liveness_epoch`` s (E; epoch k is
+  [k E, (k+1) E) on the motes' common clock). Every data message carries a liveness bitmap: the
+  ids of the motes its sender has evidence were alive and quiet-low at some time in the current
+  epoch, the message's epoch being that of its reading time. Evidence is a flag-off, below-
+  threshold message heard from that mote in the epoch (originated or forwarded, addressed to
+  the hearer or only overheard), or that mote's id in the bitmap of any message of the epoch
+  heard (gossip: true whatever path it took, so cycles do no harm, and it flows to the robot
+  along every path); a mote's own flagged or hot message cancels what its hearers knew of it.
+  The robot's view takes a listed mote as heard, quiet, at the epoch's start (``alive_since``):
+  the listed mote was alive and quiet-low at some moment since then. A dead mote stops making
+  evidence, so it is listed at most until the end of the epoch in which it died, with a time
+  before its death. Evidence starts afresh each epoch, so E must exceed the time the news takes
+  to climb the tree: about a data period a hop, more for deep motes, which answer only the end
+  of each query (on env 0's fire at 20 % loss, with the robot still at its start, every quiet-low
+  mote, up to 14 hops deep, was listed to the robot in every 40 s epoch). The robot's staleness is at
+  most E, and a mote whose flag turns off is listed with a time after its last flagged reading
+  from the next epoch on, which is what bounds :func:`relay_period`.
+- packet room (``network.messages.data_layout``): a data message has ``payload_bytes`` (29, the
+  TinyOS MICA2 payload) for a 10-byte header, the missing ids (1 count byte + 2 bytes each, at
+  most 9) and the bitmap (2 bytes giving its first id + 1 bit per id): 128 ids without missing
+  ids, 112 with one, 96 with two. A bitmap that does not fit covers, message after message, the
+  listed ids from a cursor onward (rotating); one message is one packet whatever it carries.
+- forwarding: a message with its flag on is always forwarded, and so is the first flag-off
+  message after a flagged one (the flag-change notice with the mote's new reading). A quiet-low
+  mote forwards nothing more unless it is at depth 1, where it is a *relay*: its messages reach
+  the robot's mote in one hop (one passed message each) with its bitmap, and one is forwarded
+  every :func:`relay_period`, often enough that the robot hears the news of a mote that turned
+  quiet within its flagged timeout (epoch start + climb + relay tries). A quiet-high mote is never
+  listed (a listing tells the robot the mote stays on the safe side) and keeps its own
+  messages: for one flagged timeout window (``missing_after`` query periods) after its flag
+  turned off a *flag-change* forward, afterwards a *heartbeat*, both timed by
+  :func:`heartbeat_period` from that window, the loss and its hop depth.
 - a parent checks its children (nodes that addressed data to it in this or the previous query,
   or as many queries back as :func:`report_periods` data periods take) at each of its own data
-  periods; a child not heard at all for :func:`report_periods` consecutive
-  periods (``silence_ticks``, more on a lossy channel) is missing; the parent reports it in
-  every message while the child stays silent and inside the parent's current query disc
-  (children outside it are silent by design); when it hears the child again it keeps its flag
-  on for ``silence_ticks`` more periods, so the robot learns that the report is withdrawn.
+  periods; a child not heard at all for :func:`report_periods` consecutive periods
+  (``silence_ticks``, more on a lossy channel) and inside the parent's current query disc
+  (children outside it are silent by design) is missing. The parent lists it in
+  :func:`report_tries` of its messages toward the robot (enough that one gets through with
+  chance ``1 - report_miss`` at its depth and the loss), with its flag on for them, then stops
+  listing it and keeps the child as missing (no new report) until it hears it again. The robot
+  keeps a reported mote MISSING until it hears of it again (``network.robot_view``), and a dead
+  mote whose reports were all lost is still MISSING once its silence outlasts the timeouts.
 """
 from __future__ import annotations
 
@@ -32,8 +62,10 @@ import math
 
 import numpy as np
 
-from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT
+from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness_bits, max_missing
 from network.messages import empty_tuples as _empty
+
+_NEVER = -1  # evidence epoch meaning "no evidence"
 
 
 def report_periods(config) -> int:
@@ -49,6 +81,16 @@ def report_periods(config) -> int:
     return int(n)
 
 
+def _tries(config, depth, miss: float) -> np.ndarray:
+    """Least k with ``(1 - (1 - loss)**depth)**k <= miss``, at least ``heartbeat_min_tries``."""
+    p = (1.0 - config.loss) ** np.maximum(np.asarray(depth, dtype=float), 1.0)
+    k = np.ones_like(p)  # p == 1 (no loss): one try
+    k[p <= 0.0] = math.inf
+    some = (p > 0.0) & (p < 1.0)
+    k[some] = np.ceil(math.log(miss) / np.log1p(-p[some]) - 1e-9)
+    return np.maximum(k, float(config.heartbeat_min_tries))
+
+
 def heartbeat_tries(config, depth) -> np.ndarray:
     """Forwarded tries per timeout window a mote at hop ``depth`` needs (float array, inf = no
     number is enough): the least k with ``(1 - (1 - loss)**depth)**k <= heartbeat_miss``, and at
@@ -60,12 +102,18 @@ def heartbeat_tries(config, depth) -> np.ndarray:
     ``(1 - p)**k``. At loss 0.2 and ``heartbeat_miss`` 1e-6: k = 9, 14, 20, 27, 35, 46, 59, 76,
     96, 122 for depths 1..10 (p = 0.80 .. 0.107). At loss 0 one try would be enough.
     """
-    p = (1.0 - config.loss) ** np.maximum(np.asarray(depth, dtype=float), 1.0)
-    k = np.ones_like(p)  # p == 1 (no loss): one try
-    k[p <= 0.0] = math.inf
-    some = (p > 0.0) & (p < 1.0)
-    k[some] = np.ceil(math.log(config.heartbeat_miss) / np.log1p(-p[some]) - 1e-9)
-    return np.maximum(k, float(config.heartbeat_min_tries))
+    return _tries(config, depth, config.heartbeat_miss)
+
+
+def report_tries(config, depth) -> np.ndarray:
+    """Messages toward the robot in which a parent at hop ``depth`` lists a missing child (int
+    array): the least k with ``(1 - (1 - loss)**depth)**k <= report_miss``, at least
+    ``heartbeat_min_tries``. At loss 0.2 and ``report_miss`` 0.01: 3, 5, 7, 9, 12, 16, 20, 26,
+    32, 41 for depths 1..10, 65 at 12; at loss 0: 3. A report all of whose messages are lost
+    still ends in MISSING, by the robot's silence timeouts.
+    """
+    k = _tries(config, depth, config.report_miss)
+    return np.minimum(k, 2**30).astype(np.int64)
 
 
 def heartbeat_period(config, depth, window) -> np.ndarray:
@@ -88,6 +136,24 @@ def heartbeat_period(config, depth, window) -> np.ndarray:
     return np.where(room > 0, room, 0.0) / heartbeat_tries(config, h)
 
 
+def relay_period(config) -> float:
+    """Seconds between a depth-1 quiet-low mote's forwarded messages (its *relay* tries):
+    ``(missing_after * query_period - liveness_epoch - query_period - hop_delay) / k``, k =
+    ``heartbeat_tries`` at depth 1. A mote whose flag turns off is listed with a time after its
+    last flagged reading from the next epoch on (at most E s later), its news climbs the tree
+    within about a query period, and the k tries fill what is left of the robot's flagged timeout.
+    Defaults: (80 - 40 - 10 - 0.4) / 9 = 3.3 s (about every other message); at loss 0 every
+    9.9 s. Zero (every message) when the epoch leaves no room.
+    """
+    room = config.missing_after * config.query_period - config.liveness_epoch - config.query_period - config.hop_delay
+    return max(room, 0.0) / float(heartbeat_tries(config, 1))
+
+
+def epoch_of(config, t):
+    """Liveness epoch index of time ``t`` (s, scalar or array): ``floor(t / liveness_epoch)``."""
+    return np.floor(np.asarray(t, dtype=float) / config.liveness_epoch + 1e-9).astype(np.int64)
+
+
 class MoteLogic:
     def __init__(self, n_motes: int, config, strategy: str):
         m = n_motes
@@ -99,15 +165,19 @@ class MoteLogic:
         self.child_q = np.full((m, m), -10, dtype=np.int64)
         self.miss = np.zeros((m, m), dtype=np.int32)
         self.missing = np.zeros((m, m), dtype=bool)
+        self.report_left = np.zeros((m, m), dtype=np.int64)  # messages still to list each missing child in
         self.prev_tick = np.full(m, -np.inf)
         self.flag = np.ones(m, dtype=bool)
         self.started = np.zeros(m, dtype=bool)
-        self.hold = np.zeros(m, dtype=np.int32)  # periods left announcing a withdrawn report
         self.off_since = np.full(m, -np.inf)  # s: when the flag last turned off
         self.due = np.full(m, -np.inf)  # s: when the next flag-off message is to be forwarded
+        self.evidence = np.full((m, m), _NEVER, dtype=np.int64)  # [hearer, mote]: latest epoch known quiet-low
+        self.cursor = np.zeros(m, dtype=np.int64)  # first id of the next bitmap that does not fit
         w = config.query_period
         self._windows = (config.missing_after * w, config.quiet_missing_after * w)  # flag change, quiet
         self._report_after = report_periods(config)
+        self._relay = relay_period(config)
+        self._max_missing = max_missing(config.payload_bytes)
         # queries a node stays a child after it last addressed data to the parent: long enough to
         # count the report's periods of silence (1 at the defaults without loss, 2 at loss 0.2)
         self._child_queries = max(1, math.ceil((self._report_after + 1) * config.t_p / config.query_period - 1e-9))
@@ -127,39 +197,75 @@ class MoteLogic:
         cur = self.child_q[parents, children]
         self.child_q[parents, children] = np.maximum(cur, queries)
 
+    def overheard(self, receivers: np.ndarray, origins: np.ndarray, alive: np.ndarray, epochs: np.ndarray,
+                  reading_times: np.ndarray, quiet_low: np.ndarray, own: np.ndarray) -> None:
+        """Motes ``receivers`` heard data messages (one row each): of mote ``origins``, with
+        liveness bitmaps ``alive`` (n, M) of epochs ``epochs``, read at ``reading_times`` s,
+        ``quiet_low`` when the origin's flag was off and its reading below the threshold, ``own``
+        when sent by the origin itself (not a forward)."""
+        if not self.border_mode or not len(receivers):
+            return
+        ev = self.evidence
+        listed = alive.any(axis=1)
+        if listed.any():
+            r, lv, e = receivers[listed], alive[listed], epochs[listed]
+            for ek in np.unique(e).tolist():
+                sel = e == ek
+                rr, ll = r[sel], lv[sel]
+                order = np.argsort(rr, kind="stable")
+                rr, ll = rr[order], ll[order]
+                starts = np.flatnonzero(np.r_[True, rr[1:] != rr[:-1]])
+                u = rr[starts]
+                anyl = np.logical_or.reduceat(ll, starts, axis=0)
+                ev[u] = np.where(anyl, np.maximum(ev[u], ek), ev[u])
+        if quiet_low.any():
+            np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]), epoch_of(self.cfg, reading_times[quiet_low]))
+        cancel = own & ~quiet_low
+        if cancel.any():
+            ev[receivers[cancel], origins[cancel]] = _NEVER
+
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):
         """Data period of ``motes`` at ``t`` s for ``queries``; ``in_disc`` (n, M) bool is each
         mote's current query disc, ``depths`` (n,) its hop depth in that query's tree. Returns
         (border flag, forward, kind: FLAGGED / HEARTBEAT / FLAG_CHANGE / FLAG_OFF, missing
-        tuples per mote)."""
+        tuples per mote, liveness bitmap (n, M) bool, its epoch (n,))."""
         cfg = self.cfg
-        n = len(motes)
+        n, m = len(motes), self.flag.shape[0]
         child = self.child_q[motes] >= (queries - self._child_queries)[:, None]
         heard = self.last_heard[motes, :-1] > self.prev_tick[motes][:, None]
         miss = np.where(child & ~heard, self.miss[motes] + 1, 0)
         was = self.missing[motes]
         mis = (was | (child & (miss >= self._report_after))) & ~heard & in_disc
-        withdrawn = (was & ~mis).any(axis=1)
-        hold = np.where(withdrawn, cfg.silence_ticks, np.maximum(self.hold[motes] - 1, 0))
-        self.hold[motes] = hold
+        left = self.report_left[motes]
+        new = mis & ~was
+        if new.any():
+            left = np.where(new, report_tries(cfg, depths)[:, None], left)
+        listed = mis & (left > 0)
+        over = listed.sum(axis=1) > self._max_missing
+        for i in np.flatnonzero(over):  # the packet holds so many ids: the others wait their turn
+            keep = np.flatnonzero(listed[i])[: self._max_missing]
+            listed[i] = False
+            listed[i, keep] = True
+        self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
         self.miss[motes] = miss
         self.missing[motes] = mis
         self.prev_tick[motes] = t
-        has_missing = mis.any(axis=1)
+        has_missing = listed.any(axis=1)
         missing = _empty(n)
         for i in np.flatnonzero(has_missing):
-            missing[i] = tuple(int(c) for c in np.flatnonzero(mis[i]))
+            missing[i] = tuple(int(c) for c in np.flatnonzero(listed[i]))
+        epoch = np.full(n, int(epoch_of(cfg, t)), dtype=np.int64)
         if not self.border_mode:
             flag = np.ones(n, dtype=bool)
-            return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing
+            return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing, np.zeros((n, m), dtype=bool), epoch
         thr = cfg.border_threshold
         fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p
         nb_high = self.nb_temp[motes] >= thr
         own_high = readings >= thr
         any_high = own_high | (fresh & nb_high).any(axis=1)
         any_low = ~own_high | (fresh & ~nb_high).any(axis=1)
-        flag = (any_high & any_low) | ~fresh.any(axis=1) | has_missing | ~self.started[motes] | (hold > 0)
+        flag = (any_high & any_low) | ~fresh.any(axis=1) | has_missing | ~self.started[motes]
         self.started[motes] = True
         turned_off = ~flag & self.flag[motes]
         self.off_since[motes[turned_off]] = t
@@ -167,11 +273,39 @@ class MoteLogic:
         w_change, w_quiet = self._windows
         changing = t - self.off_since[motes] < w_change - 1e-6
         due = self.due[motes]
-        beat = ~flag & (t >= due - 1e-6)
-        kind = np.where(flag, FLAGGED, np.where(beat, np.where(changing, FLAG_CHANGE, HEARTBEAT), FLAG_OFF))
+        low = ~own_high
+        relay = low & (depths == 1)
+        beat = ~flag & (t >= due - 1e-6) & (~low | relay | turned_off)
+        kind = np.where(flag, FLAGGED, np.where(beat, np.where(changing & ~relay | turned_off, FLAG_CHANGE, HEARTBEAT),
+                                                FLAG_OFF))
         if beat.any():
             b = np.flatnonzero(beat)
-            period = heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet))
+            period = np.where(relay[b], self._relay,
+                              heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
         self.due[motes[flag]] = t  # the first flag-off message after a flagged one goes at once
-        return flag, flag | beat, kind.astype(np.int8), missing
+        alive = self._bitmap(motes, int(epoch[0]), listed.sum(axis=1))
+        return flag, flag | beat, kind.astype(np.int8), missing, alive, epoch
+
+    def _bitmap(self, motes: np.ndarray, epoch: int, n_missing: np.ndarray) -> np.ndarray:
+        """(n, M) bool: the quiet-low motes each of ``motes`` knows alive in ``epoch``, as far as
+        its packet has room (see the module docstring)."""
+        alive = self.evidence[motes] >= epoch
+        alive[np.arange(len(motes)), motes] = False
+        rows = alive.any(axis=1)
+        if not rows.any():
+            return alive
+        m = alive.shape[1]
+        bits = liveness_bits(self.cfg.payload_bytes, n_missing)
+        lo = np.argmax(alive, axis=1)
+        hi = m - 1 - np.argmax(alive[:, ::-1], axis=1)
+        for i in np.flatnonzero(rows & (hi - lo + 1 > bits)):
+            ids = np.flatnonzero(alive[i])
+            mote = motes[i]
+            after = ids[ids >= self.cursor[mote]]
+            start = int(after[0]) if len(after) else int(ids[0])
+            alive[i] = False
+            keep = ids[(ids >= start) & (ids < start + bits[i])]
+            alive[i, keep] = True
+            self.cursor[mote] = start + bits[i]
+        return alive

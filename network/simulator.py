@@ -18,7 +18,9 @@ kind (query broadcast or rebroadcast; data origination or forward, each by why i
 flagged, heartbeat, flag change, flag off) at the instant its packet lands, every reception by a
 mote or the robot's mote as it happens, ``lost`` for each link the channel dropped,
 ``delivered`` when ``advance`` hands the message to the controller. A mote that died meanwhile
-sends nothing.
+sends nothing. A data message is one packet whatever it carries (reading, missing ids, liveness
+bitmap: ``network.messages.data_layout`` says how it fits in the payload), counted once; every
+mote that hears a data message or a forward takes in its liveness bitmap (``network.mote``).
 """
 from __future__ import annotations
 
@@ -41,9 +43,10 @@ ROOT_PARENT, NO_PARENT = -2, -1  # parents() values
 
 _US = 1_000_000  # clock ticks per second
 # batch columns: sender, kind, query, origin, reading time, reading, border flag, forward bit,
-# destination, missing tuples, hops so far, query depth field, why it travels (FLAGGED .. FLAG_OFF)
-_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP, _W = range(13)
-_NCOL = 13
+# destination, missing tuples, hops so far, query depth field, why it travels (FLAGGED .. FLAG_OFF),
+# liveness bitmap (n, M) bool and its epoch (network.mote)
+_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP, _W, _LV, _AE = range(15)
+_NCOL = 15
 
 
 def _key(t: float) -> int:
@@ -216,7 +219,7 @@ class SensorNetwork:
         m = self.n_motes
         batch = _batch(np.array([m]), QUERY, np.array([qid]), np.array([t]), np.zeros(1),
                        np.zeros(1, bool), np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64),
-                       np.zeros(1, np.int64))
+                       np.zeros(1, np.int64), n_motes=m)
         self._slot(k + self._rd_us)[1].append(batch)
         self._slot(k + _key(cfg.query_period))[2] = True
 
@@ -242,10 +245,12 @@ class SensorNetwork:
             return None
         readings = self.failures.reported(motes, temps[motes])
         s = qs % self._R
-        flag, fwd, why, missing = self.logic.originate(motes, qs, readings, t_o, self._disc[s], self._depth[s, motes])
+        flag, fwd, why, missing, alive, epoch = self.logic.originate(motes, qs, readings, t_o, self._disc[s],
+                                                                     self._depth[s, motes])
         n = len(motes)
         return _batch(motes, DATA, qs, np.full(n, t_o), readings, flag, fwd, self._parent[s, motes],
-                      missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why)
+                      missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
+                      alive=alive, epoch=epoch)
 
     def _receive(self, t: float, b: tuple) -> None:
         m = self.n_motes
@@ -272,6 +277,11 @@ class SensorNetwork:
         mq = (k == QUERY) & mote_rx
         if mq.any():
             self._join(t, b, ti[mq], rj[mq])
+        mdat = mote_rx & (k != QUERY)  # data and forwards heard by motes: liveness evidence
+        if mdat.any() and self.logic.border_mode:
+            di = ti[mdat]
+            self.logic.overheard(rj[mdat], b[_O][di], b[_LV][di], b[_AE][di], b[_RT][di],
+                                 ~b[_B][di] & (b[_T][di] < self.config.border_threshold), k[mdat] == DATA)
         md = (k != QUERY) & (rj == b[_D][ti])
         if not md.any():
             return
@@ -285,19 +295,24 @@ class SensorNetwork:
                 am, rm = am[f], rm[f]
                 qa = q[am]
                 nb = (rm, np.full(len(rm), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
-                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am])
+                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
+                      b[_LV][am], b[_AE][am])
                 self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         ar = a[~at_mote]
         ar = ar[b[_F][ar]]  # the robot's mote hands on to its controller what a mote would forward
         if len(ar):
             arrival = t + self._proc
             pos = self.positions
+            epoch_s = self.config.liveness_epoch
             for i in ar.tolist():
                 o, qi = int(b[_O][i]), int(b[_Q][i])
                 qq = self.queries[qi]
+                lv = b[_LV][i]
+                alive = tuple(np.flatnonzero(lv).tolist()) if lv.any() else ()
+                since = float(b[_AE][i]) * epoch_s if alive else -math.inf
                 self._pending.append(Delivery(o, (float(pos[o, 0]), float(pos[o, 1])), float(b[_T][i]),
                                               float(b[_RT][i]), arrival, bool(b[_B][i]), b[_MS][i],
-                                              int(b[_H][i]) + 1, qi, qq.center, qq.radius))
+                                              int(b[_H][i]) + 1, qi, qq.center, qq.radius, alive, since))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
         cfg = self.config
@@ -319,7 +334,7 @@ class SensorNetwork:
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
             _batch(r, QUERY, q, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
-                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), d + 1))
+                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), d + 1, n_motes=self.n_motes))
         for qq in np.unique(q).tolist():
             motes = r[q == qq]
             t_end = self._ring_end[qq % self._R]
@@ -356,13 +371,16 @@ class SensorNetwork:
         self._counts[col] += int(c.sum())
 
 
-def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None, why=None):
+def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None, why=None,
+           alive=None, epoch=None, n_motes=0):
     n = len(sender)
     return (np.asarray(sender, np.int64), np.full(n, kind, np.int8), np.asarray(q, np.int64),
             np.asarray(sender if origin is None else origin, np.int64), np.asarray(rtime, float),
             np.asarray(temp, float), np.asarray(border, bool), np.asarray(fwd, bool), np.asarray(dest, np.int64),
             missing, np.asarray(hops, np.int64), np.asarray(depth, np.int64),
-            np.full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8))
+            np.full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8),
+            np.zeros((n, n_motes), bool) if alive is None else alive,
+            np.full(n, -1, np.int64) if epoch is None else np.asarray(epoch, np.int64))
 
 
 def _concat(batches: list) -> tuple:

@@ -6,8 +6,8 @@ import pytest
 
 from network.config import NetworkConfig
 from network.messages import COLS, MessageCounts
-from network.mote import heartbeat_period, report_periods
-from network.robot_view import KNOWN, MISSING, RobotView
+from network.mote import relay_period, report_periods
+from network.robot_view import KNOWN, MISSING, UNKNOWN, RobotView
 from network.simulator import QUIET, SensorNetwork
 from simulation.environment import grid_motes
 
@@ -78,33 +78,39 @@ def test_border_passes_the_border_fraction_of_spatiotemporal_messages():
 
 @pytest.mark.parametrize("xy", [(55.0, 50.0), (10.0, 10.0)])
 def test_no_live_quiet_mote_is_declared_missing_at_20_percent_loss(xy):
-    """600 s at 20 % loss per hop; statuses checked every second. From the middle (depth <= 7)
-    no live quiet mote is ever MISSING. From the corner (depths up to 11) the robot's flagged
-    windows (``missing_after``: a mote never heard, or last heard flagged) cannot be met at
-    depth 10 even forwarding every message (~1 % chance per window), so there the check is the
-    heartbeat's own: no mote the robot knows as quiet is ever declared missing."""
+    """600 s at 20 % loss per hop; statuses checked every second: no live quiet mote is ever
+    MISSING, from the middle (depth <= 7) nor from the corner (depths up to 11, where a quiet
+    mote's own messages would reach the robot with chance 0.09 each): the quiet motes of the
+    cold side are listed alive by the depth-1 relays (``network.mote``), those of the hot side
+    forward their own heartbeats. Quiet-low motes whose few forwarded messages were all lost are
+    known as alive without a reading (UNKNOWN), never MISSING."""
     cfg = NetworkConfig(strategy="border", loss=0.2, destroy_temperature=1000.0)
     net = SensorNetwork(GRID, edge, cfg, np.random.default_rng(3))
     view = RobotView(GRID, cfg)
-    central = xy == (55.0, 50.0)
     seen = {"quiet": 0, "known_quiet": 0}
     bad = []
 
     def check(t):
         _, status = view.arrays(t)
         quiet = net.mote_states(t) == QUIET
-        known_quiet = quiet & np.isfinite(view.reading_time) & ~view.border
+        known_quiet = quiet & np.isfinite(view.heard_time) & ~view.border
         seen["quiet"] += int(quiet.sum())
         seen["known_quiet"] += int(known_quiet.sum())
-        watched = quiet if central else known_quiet
-        bad.extend((t, int(i)) for i in np.flatnonzero(watched & (status == MISSING)))
+        bad.extend((t, int(i)) for i in np.flatnonzero(quiet & (status == MISSING)))
 
     drive(net, view, 600.0, xy, check)
     assert not bad, bad[:10]
     assert seen["known_quiet"] > 0.7 * 600 * (~border_motes(cfg)).sum()  # the check had something to see
     assert net.counts.data_heartbeat > 0 and net.counts.lost > 0
-    _, status = view.arrays(600.0)
-    assert (status[~border_motes(cfg)] == KNOWN).all()
+    temps, status = view.arrays(600.0)
+    quiet = ~border_motes(cfg)
+    assert (status[quiet] != MISSING).all() and np.isfinite(view.heard_time[quiet]).all()
+    hot = quiet & HOT  # quiet-high motes keep their own heartbeats: the robot has their readings
+    assert (status[hot] == KNOWN).all() and np.allclose(temps[hot], 300.0)
+    cold = quiet & ~HOT  # quiet-low: KNOWN with the true reading, or UNKNOWN (listed, unread)
+    assert np.isin(status[cold], (KNOWN, UNKNOWN)).all()
+    assert np.allclose(temps[cold & (status == KNOWN)], 20.0)
+    assert (status[cold] == KNOWN).mean() > (0.5 if xy == (55.0, 50.0) else 0.1)
 
 
 def test_counts_add_up_by_kind():
@@ -177,22 +183,29 @@ def test_hand_checked_line_border():
                   "data_heartbeat": 0, "forward_flagged": 15, "forward_flag_change": 0, "forward_heartbeat": 0,
                   "passed": 31, "transmissions": 34, "receptions": 61, "robot_receptions": 16, "lost": 0,
                   "delivered": 12}
-    # A's forwarded flag-off messages: a fixed grid anchored at its last flagged one (0.4 s),
-    # 23.2 s apart (3 tries in the 80 s flagged window: (80 - 10 - 0.4) / 3) while the robot may
-    # still apply the flagged timeout, then 96.5 s ((300 - 10 - 0.4) / 3); each goes at A's first
-    # data period at or after it is due: 2.4 (first off), 24.4 (due 23.6), 48.4 (46.8), 70.4
-    # (70.0), then heartbeats 94.4 (93.2), 190.4 (189.7) s
+    # A is a quiet-low mote at depth 1: a relay. Its forwarded flag-off messages: the flag-change
+    # notice at once (2.4 s), then a fixed grid anchored at its last flagged message (0.4 s),
+    # relay_period = (80 - 40 - 10 - 0.4) / 3 = 9.87 s apart (3 tries at loss 0); each goes at A's
+    # first data period at or after it is due: due 10.27 -> 10.4, 20.13 -> 20.4, 30.0 -> 30.4,
+    # ..., 148.4 -> 148.4, 158.27 -> 158.4, ..., 197.73 -> 198.4 s
     cfg = net.config
-    assert heartbeat_period(cfg, 1, 80.0) == pytest.approx(23.2)
-    assert heartbeat_period(cfg, 1, 300.0) == pytest.approx(289.6 / 3)
+    assert relay_period(cfg) == pytest.approx(29.6 / 3)
     off = [d.reading_time for d in got if d.mote_id == 0 and not d.border]
-    assert off == pytest.approx([2.4, 24.4, 48.4, 70.4, 94.4, 190.4])
+    assert off == pytest.approx([2.4] + [10.0 * k + 0.4 for k in range(1, 15)] + [148.4, 158.4, 168.4, 178.4, 188.4, 198.4])
     rows = net.query_counts[:20]  # queries 0 .. 19 (0 .. 190 s), every message landed
     c = MessageCounts(*[sum(getattr(r, name) for r in rows) for name in COLS])
-    assert (c.data_flag_change, c.data_heartbeat) == (4, 2)
+    assert (c.data_flag_change, c.data_heartbeat) == (1, 20)
     assert c.data_flagged == 1 + 2 * 5 * 20  # A's first; B and C every period of 20 queries
     assert c.forward_flagged == 5 * (1 + 2) * 20 and c.forward_flag_change == c.forward_heartbeat == 0
-    assert c.data_flag_off == 5 * 20 - 1 - 6  # A's periods that were neither flagged nor forwarded
+    # B hears A's flag-off messages: every message of B from 2.8 s on (A's first flag-off at 2.4 s;
+    # in each 40 s epoch A's first one, at 40 k + 0.4 s, lands before B's first, at 40 k + 0.8 s)
+    # lists A alive since the epoch's start. C, out of A's range, lists A from B's lists: from
+    # 3.2 s on (B's list of 2.8 s lands at 3.0 s; each epoch B's first at 40 k + 0.8 s, C's 40 k + 1.2 s)
+    for mote, since in ((1, 2.8), (2, 3.2)):
+        sent = [d for d in got if d.mote_id == mote]
+        assert all(d.alive == ((0,) if d.reading_time > since - 0.1 else ()) for d in sent), mote
+        assert all(d.alive_since == 40.0 * (d.reading_time // 40.0) for d in sent if d.alive)
+    assert c.data_flag_off == 5 * 20 - 1 - 1 - 20  # A's periods neither flagged nor forwarded
 
 
 @pytest.mark.parametrize("field, value", [("heartbeat_miss", 0.0), ("heartbeat_miss", 1.0),

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from network.config import NetworkConfig
-from network.mote import heartbeat_period
+from network.mote import heartbeat_period, relay_period
 from network.robot_view import KNOWN, MISSING, RobotView
 from network.simulator import BORDER, QUIET, SensorNetwork
 from simulation.environment import grid_motes
@@ -50,16 +50,28 @@ def test_without_loss_exactly_the_border_motes_send_flagged_data():
     assert np.array_equal(flagged, border)
     st = net.mote_states(115.0)
     assert np.array_equal(st == BORDER, border) and np.array_equal(st == QUIET, ~border)
-    # quiet motes deliver, flag off, only the message saying their flag turned off, then flag-change
-    # forwards (for the flagged timeout window) and heartbeats, each a heartbeat period apart
+    # quiet motes deliver, flag off, the message saying their flag turned off; then quiet-high ones
+    # (the hot interior) flag-change forwards (for the flagged timeout window) and heartbeats,
+    # each a heartbeat period apart; quiet-low ones at depth 1 (relays) a relay period apart;
+    # deeper quiet-low ones nothing more: the relays' liveness bitmaps list them
     c, depth = net.config, net.depths(5)
     w_change, w_quiet = c.missing_after * c.query_period, c.quiet_missing_after * c.query_period
+    listed = set().union(*(d.alive for d in late if d.mote_id in np.flatnonzero(depth == 1)))
     for i in np.flatnonzero(~border):
         off = [d.reading_time for d in early + late if d.mote_id == i and not d.border]
-        assert off[0] < 10.0 and len(off) >= 4, (i, off)
+        assert off[0] < 10.0, (i, off)
+        if not HOT[i] and depth[i] > 1:
+            assert len(off) == 1 and i in listed, (i, off)
+            continue
+        assert len(off) >= 4, (i, off)
         for a, b in zip(off, off[1:]):
-            period = heartbeat_period(c, depth[i], w_change if a - off[0] < w_change else w_quiet)
+            if HOT[i]:
+                period = heartbeat_period(c, depth[i], w_change if a - off[0] < w_change else w_quiet)
+            else:
+                period = relay_period(c)
             assert period - c.t_p <= b - a < period + c.t_p, (i, off)
+    quiet_low = set(np.flatnonzero(~border & ~HOT).tolist())
+    assert {i for i in quiet_low if depth[i] > 1} <= listed <= quiet_low  # never a hot or border mote
     # quiet motes still broadcast: their neighbours heard them within the last data period
     lh = net.logic.last_heard[:, :-1]
     assert (lh[:, ~border].max(axis=0) > 115.0 - 2.0 - 1e-6).all()
@@ -84,7 +96,10 @@ def test_border_sends_far_fewer_messages_than_spatiotemporal_and_keeps_quiet_rea
         sent[strategy] = net.counts
         temps, status = view.arrays(200.0)
         known = status == KNOWN
-        assert known.mean() > 0.9
+        if strategy == "border":  # quiet-low motes known as alive only are UNKNOWN, never MISSING
+            assert (status != MISSING).all() and known.mean() > (0.9 if loss == 0.0 else 0.75)
+        else:
+            assert known.mean() > 0.9
         assert np.allclose(temps[known], field(0.0)[known])  # quiet motes: the kept reading is right
     b, s = sent["border"], sent["spatiotemporal"]
     assert b.data == pytest.approx(s.data, rel=0.05)  # quiet motes still broadcast every t_p (SPEC section 3)
@@ -92,8 +107,9 @@ def test_border_sends_far_fewer_messages_than_spatiotemporal_and_keeps_quiet_rea
         assert b.forward < 0.5 * s.forward, sent
         assert b.delivered < 0.5 * s.delivered, sent
         assert b.passed < 0.3 * s.passed, sent
-    else:  # at 20 % loss per hop quiet motes up to 11 hops away must forward far more heartbeats
-        assert b.passed < 0.9 * s.passed and b.delivered < 0.6 * s.delivered, sent
+    else:  # at 20 % loss the hot interior's quiet motes (never listed alive) still forward their own
+        # heartbeats from up to 11 hops; the cold side's are listed by the depth-1 relays
+        assert b.passed < 0.7 * s.passed and b.delivered < 0.6 * s.delivered, sent
     assert b.transmissions == b.passed + b.data_flag_off and s.transmissions == s.passed
 
 

@@ -12,7 +12,8 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "sweep", help="run a grid of episodes on Dask (default: the paper's 340-run Figure 5 grid)",
         description="Each finished run is appended to DIR/results.jsonl; --resume skips recorded runs. "
-                    "Then DIR/report.md and the Figure 5 PNGs are written.")
+                    "Then --videos K renders K picked runs into DIR/videos, and DIR/report.md, DIR/report.html "
+                    "and the Figure 5 PNGs are written.")
     p.add_argument("--envs", metavar="IDS", help="environments, e.g. 0-9, 0,3,5-7 or real-robot-arena (default 0-9)")
     p.add_argument("--roadmaps", type=int, metavar="N", help="roadmaps per environment, roadmap seeds 0..N-1 (default 2)")
     p.add_argument("--strategies", metavar="LIST", help="comma list of onboard, spatiotemporal, border (default all)")
@@ -24,6 +25,9 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true", help="continue DIR's results file, skipping recorded runs")
     p.add_argument("--preset", choices=("faults",), help="faults: the fault matrix of mote failures, loss and lies")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--videos", type=int, metavar="K", default=0,
+                   help="then render videos of K picked runs (fastest safe arrival and worst failure per "
+                        "strategy, an on-board vs border-response pair) into DIR/videos, on the same workers")
     add_config_options(p)
     p.set_defaults(func=main)
 
@@ -50,13 +54,26 @@ def jobs_from_args(args):
 
 def main(args) -> int:
     from experiments.study import report, runner
+    from experiments.study.picks import pick_runs
 
     jobs = jobs_from_args(args)
+    pick_runs([], args.videos)  # a bad --videos fails before anything is run
     out = writable_dir(args.out)
-    s = runner.run_sweep(jobs, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                        progress=not args.no_progress)
-    print(f"sweep: {s.total} runs in the grid, {s.skipped} already recorded, {s.done} run now "
-          f"({s.failed} failed) in {s.wall_s:.0f} s -> {s.results}", file=sys.stderr)
+    client = runner.make_client(args.workers, args.scheduler) if args.videos else None
+    try:
+        s = runner.run_sweep(jobs, out, workers=args.workers, scheduler=args.scheduler, client=client,
+                             resume=args.resume, progress=not args.no_progress)
+        print(f"sweep: {s.total} runs in the grid, {s.skipped} already recorded, {s.done} run now "
+              f"({s.failed} failed) in {s.wall_s:.0f} s -> {s.results}", file=sys.stderr)
+        if args.videos:
+            from experiments.study.results import load_rows
+            from experiments.study.videos import render_videos, summary
+
+            print(summary(render_videos(load_rows(out), out, args.videos, client=client,
+                                        progress=not args.no_progress)), file=sys.stderr)
+    finally:
+        if client is not None:
+            runner.close_client(client)
     written = report.write_report(out)
     print(f"sweep: report written: {', '.join(str(p) for p in written)}", file=sys.stderr)
     return 0

@@ -132,3 +132,14 @@ def test_demo_runs_both_halves_on_a_short_horizon(tmp_path, capsys):
         assert (out / half / "result.json").is_file() and (out / half / "trajectory.png").is_file()
     text = capsys.readouterr().out
     assert "## on-board sensing only" in text and "## border at 50 m" in text
+
+
+def test_bad_video_counts_fail_before_anything_runs(capsys, tmp_path):
+    out = tmp_path / "sweep"
+    fails(capsys, ["sweep", "--envs", "real-robot-arena", "--videos", "-2", "--out", str(out)], "--videos")
+    assert not out.exists()
+    out.mkdir()
+    (out / "results.jsonl").write_text("")
+    fails(capsys, ["report", str(out), "--videos", "-1"], "--videos: must be a whole number >= 0")
+    fails(capsys, ["report", str(out), "--videos", "2", "--workers", "0"], "--workers")
+    assert sorted(p.name for p in out.iterdir()) == ["results.jsonl"]

@@ -1,7 +1,7 @@
-"""Figure 5 of the paper and ``report.md``, from the rows of a results file (nothing is run).
+"""Figure 5 of the paper, ``report.md`` and ``report.html``, from the rows of a results file (nothing is run).
 
 Figures: ``experiments.study.figures``; tables: ``experiments.study.tables``; the statements and
-their verdicts: ``experiments.study.claims``.
+their verdicts: ``experiments.study.claims``; the page: ``experiments.study.page``.
 
 ``report.md``: the table behind each figure (mean, n, spread), then each statement of SPEC
 section 6 with what these runs measured, a verdict computed from the data (agrees / partly /
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from experiments.study.claims import _mean, statements
 from experiments.study.figures import CAUSES_FIGURE, FIGURES, plot, plot_causes
-from experiments.study.tables import (cause_markdown, cause_table, env_order, fmt, gap_markdown, gap_table,
+from experiments.study.tables import (cause_markdown, cause_table, env_order, fmt, gap_markdown, gap_table, markdown,
                                       table_markdown, tables)
 from simulation.files import write_atomic
 
@@ -50,12 +50,15 @@ def fault_table(rows: list[dict]) -> list[dict]:
     return out
 
 
+def fault_cells(table: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Header and body cells of ``fault_table``."""
+    head = ["fault", "runs", "completed", "success rate", "messages", "end reasons"]
+    return head, [[t["fault"], str(t["runs"]), str(t["completed"]), fmt(t["success_rate"], 2), fmt(t["messages"], 0),
+                   t["end_reasons"]] for t in table]
+
+
 def fault_markdown(table: list[dict]) -> str:
-    lines = ["| fault | runs | completed | success rate | messages | end reasons |", "|---|---|---|---|---|---|"]
-    for t in table:
-        lines.append(f"| {t['fault']} | {t['runs']} | {t['completed']} | {fmt(t['success_rate'], 2)} | "
-                     f"{fmt(t['messages'], 0)} | {t['end_reasons']} |")
-    return "\n".join(lines)
+    return markdown(*fault_cells(table))
 
 
 # ---------------------------------------------------------------- the report
@@ -111,7 +114,9 @@ def render(rows: list[dict], source: str = "results.jsonl") -> tuple[str, dict[s
 
 
 def write_report(out_dir: str | Path, rows: list[dict] | None = None) -> list[Path]:
-    """Write the figures and ``report.md`` into ``out_dir`` from ``rows`` (default: its results file)."""
+    """Write the figures, ``report.md`` and ``report.html`` (``experiments.study.page``, with the
+    picked videos listed in ``out_dir/videos/picked.json`` if any) into ``out_dir`` from ``rows``
+    (default: its results file)."""
     from experiments.study.results import RESULTS_NAME, load_rows
 
     out = Path(out_dir)
@@ -128,4 +133,8 @@ def write_report(out_dir: str | Path, rows: list[dict] | None = None) -> list[Pa
         written.append(out / CAUSES_FIGURE)
     write_atomic(out / "report.md", text)
     written.append(out / "report.md")
+    from experiments.study.page import HTML_NAME, render_html
+
+    write_atomic(out / HTML_NAME, render_html(rows, out))
+    written.append(out / HTML_NAME)
     return written

@@ -113,18 +113,29 @@ def fmt(v, digits=1) -> str:
     return str(v)
 
 
-def table_markdown(table: list[dict], metric: str) -> str:
+def markdown(head: list[str], body: list[list[str]]) -> str:
+    """A Markdown table of header cells and body rows of cells."""
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in body])
+
+
+def table_cells(table: list[dict], metric: str) -> tuple[list[str], list[list[str]]]:
+    """Header and body cells of a Figure-5 table (as in ``report.md`` and ``report.html``)."""
     title, spread = METRIC[metric]
     digits = 2 if metric == "success" else 1
     ci = spread == "s.e."
-    lines = [f"| strategy | range (m) | mean {title} | n | {spread} |{' 95 % CI |' if ci else ''} runs | failed |",
-             "|---|---|---|---|---|" + ("---|" if ci else "") + "---|---|"]
+    head = ["strategy", "range (m)", f"mean {title}", "n", spread, *(["95 % CI"] if ci else []), "runs", "failed"]
+    body = []
     for t in table:
         rng = "-" if t["range"] in RANGELESS else t["range"]
-        interval = f" {t['ci95'][0]:.2f}-{t['ci95'][1]:.2f} |" if ci and t.get("ci95") else (" - |" if ci else "")
-        lines.append(f"| {LABEL[t['strategy']]} | {rng} | {fmt(t['mean'], digits)} | {t['n']} | "
-                     f"{fmt(t['spread'], digits)} |{interval} {t['runs']} | {t['failed']} |")
-    return "\n".join(lines)
+        interval = ([f"{t['ci95'][0]:.2f}-{t['ci95'][1]:.2f}" if t.get("ci95") else "-"] if ci else [])
+        body.append([LABEL[t["strategy"]], rng, fmt(t["mean"], digits), str(t["n"]), fmt(t["spread"], digits),
+                     *interval, str(t["runs"]), str(t["failed"])])
+    return head, body
+
+
+def table_markdown(table: list[dict], metric: str) -> str:
+    return markdown(*table_cells(table, metric))
 
 
 def env_order(e: str):
@@ -146,15 +157,19 @@ def gap_table(rows: list[dict]) -> list[dict]:
     return out
 
 
-def gap_markdown(table: list[dict]) -> str:
+def gap_cells(table: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Header and body cells of ``gap_table``: successes/runs per strategy."""
     order = ("oracle", "ideal", "onboard", *NETWORK_STRATEGIES)
-    lines = ["| env | safe route existed | " + " | ".join(LABEL[s] for s in order) + " |",
-             "|---|---|" + "---|" * len(order)]
+    head = ["env", "safe route existed", *(LABEL[s] for s in order)]
+    body = []
     for t in table:
         sr = "-" if t["safe_route"] is None else ("yes" if t["safe_route"] else "no")
-        cells = [f"{t[s][0]}/{t[s][1]}" if t[s][1] else "-" for s in order]
-        lines.append(f"| {t['env']} | {sr} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        body.append([t["env"], sr, *(f"{t[s][0]}/{t[s][1]}" if t[s][1] else "-" for s in order)])
+    return head, body
+
+
+def gap_markdown(table: list[dict]) -> str:
+    return markdown(*gap_cells(table))
 
 
 def cause_table(rows: list[dict]) -> list[dict]:
@@ -176,15 +191,15 @@ def cause_table(rows: list[dict]) -> list[dict]:
     return out
 
 
-def cause_markdown(table: list[dict]) -> str:
+def cause_cells(table: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Header and body cells of ``cause_table``: runs per cause."""
     from experiments.episode import CAUSES
 
-    lines = ["| strategy | range (m) | runs | " + " | ".join(c.replace("_", " ") for c in CAUSES) + " | destroyed |",
-             "|---|---|---|" + "---|" * (len(CAUSES) + 1)]
-    for t in table:
-        rng = "-" if t["range"] in RANGELESS else t["range"]
-        lines.append(f"| {LABEL[t['strategy']]} | {rng} | {t['runs']} | " + " | ".join(str(t[c]) for c in CAUSES)
-                     + f" | {t['destroyed']} |")
-    return "\n".join(lines)
+    head = ["strategy", "range (m)", "runs", *(c.replace("_", " ") for c in CAUSES), "destroyed"]
+    body = [[LABEL[t["strategy"]], "-" if t["range"] in RANGELESS else t["range"], str(t["runs"]),
+             *(str(t[c]) for c in CAUSES), str(t["destroyed"])] for t in table]
+    return head, body
 
 
+def cause_markdown(table: list[dict]) -> str:
+    return markdown(*cause_cells(table))

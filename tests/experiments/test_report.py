@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from html.parser import HTMLParser
 
 import numpy as np
 import pytest
@@ -116,7 +117,7 @@ def test_report_from_file_equals_report_from_rows(tmp_path):
         for i in rng.permutation(len(rows)):  # completion order must not matter
             w.append(rows[i])
     written = report.write_report(tmp_path)
-    assert {p.name for p in written} == {*figures.FIGURES.values(), figures.CAUSES_FIGURE, "report.md"}
+    assert {p.name for p in written} == {*figures.FIGURES.values(), figures.CAUSES_FIGURE, "report.md", "report.html"}
     for name in figures.FIGURES.values():
         data = (tmp_path / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
@@ -185,3 +186,107 @@ def test_abstract_claim_3_needs_a_small_fraction_of_global_messages():
                         messages=lambda s, x: 0 if s == "onboard" else (1000 if s == "spatiotemporal" else 900))
     v = find(costly, "Abstract (3)")
     assert v["verdict"] == "partly" and "small: at most 33 %" in v["measured"], v
+
+
+class _Page(HTMLParser):
+    """The parts of report.html the tests read: images, videos, captions, table rows, all tags."""
+
+    def __init__(self, text):
+        super().__init__()
+        self.tags, self.images, self.videos, self.captions, self.rows = [], [], [], [], []
+        self._cap = self._row = self._cell = None
+        self.feed(text)
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        self.tags.append((tag, a))
+        if tag == "img":
+            self.images.append(a)
+        elif tag == "video":
+            self.videos.append(a)
+        elif tag == "figcaption":
+            self._cap = []
+        elif tag == "tr":
+            self._row = []
+        elif tag in ("td", "th"):
+            self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag == "figcaption":
+            self.captions.append("".join(self._cap))
+            self._cap = None
+        elif tag in ("td", "th") and self._row is not None:
+            self._row.append("".join(self._cell).strip())
+            self._cell = None
+        elif tag == "tr":
+            self.rows.append(self._row)
+            self._row = None
+
+    def handle_data(self, data):
+        for part in (self._cap, self._cell):
+            if part is not None:
+                part.append(data)
+
+
+def _with_peaks(rows, rng):
+    """Rows with the fields a video pick reads (peak temperature, end reason)."""
+    for r in rows:
+        if r["status"] == "ok":
+            hot = not r["result"]["success"]
+            r["result"]["max_temperature_c"] = float(rng.uniform(70, 200) if hot else rng.uniform(25, 69))
+            r["result"]["end_reason"] = "destroyed" if hot and r["result"]["max_temperature_c"] > 150 else "reached_goal"
+    return rows
+
+
+def test_report_html_is_one_self_contained_page(tmp_path):
+    import base64
+
+    from experiments.jsonio import dumps
+    from experiments.study.picks import pick_runs
+
+    rows = _with_peaks(paperlike(np.random.default_rng(8), fail_every=29), np.random.default_rng(9))
+    rows[28]["error"]["message"] = "<b>boom</b> & <script>alert(1)</script>"  # autoescaped, not markup
+    picks = pick_runs(rows, 6)
+    (tmp_path / "videos").mkdir()
+    for p in picks[:-1]:  # the last one's file is missing: it is left out of the page
+        (tmp_path / p["video"]).write_bytes(b"placeholder")  # content only; a real video plays in test_report_browser
+    (tmp_path / "videos" / "picked.json").write_text(dumps({"videos": picks}))
+    report.write_report(tmp_path, rows)
+    text = (tmp_path / "report.html").read_text()
+    page = _Page(text)
+    # figures: every panel inline, byte for byte the PNG written beside it
+    names = {a["data-name"]: a["src"] for a in page.images}
+    assert set(names) == {*figures.FIGURES.values(), figures.CAUSES_FIGURE}
+    for name, src in names.items():
+        assert src.startswith("data:image/png;base64,")
+        assert base64.b64decode(src.split(",", 1)[1]) == (tmp_path / name).read_bytes()
+    # self-contained: no script, no stylesheet or resource from elsewhere; links are relative
+    assert not [t for t, _ in page.tags if t in ("script", "link", "iframe")]
+    for _, a in page.tags:
+        for k in ("src", "href"):
+            assert not str(a.get(k, "")).startswith(("http:", "https:", "//", "/")), a
+    assert "<script>alert(1)</script>" not in text and "&lt;script&gt;alert(1)&lt;/script&gt;" in text
+    # the claims with their verdicts, as computed from the rows
+    cells = {r[0]: r[1] for r in page.rows if r and len(r) == 4}
+    assert len(cells) == len(claims.STATEMENTS) + 1  # and the header
+    for s in claims.statements(rows):
+        assert cells[s["statement"]] == s["verdict"]
+    # the picked videos, by relative path, each with its caption; the one without a file is not shown
+    assert [v["src"] for v in page.videos] == [p["video"] for p in picks[:-1]]
+    assert all("muted" in v and "controls" in v for v in page.videos)
+    for p, cap in zip(picks[:-1], page.captions):
+        assert cap == p["title"] + p["caption"]
+    # the cause breakdown and the per-environment table
+    plain = [r for r in rows if not r["tags"].get("fault")]
+    for head, body in (tables.cause_cells(tables.cause_table(plain)), tables.gap_cells(tables.gap_table(plain))):
+        assert head in page.rows and all(line in page.rows for line in body)
+    assert [r[0] for r in page.rows if r and r[0].isdigit()] == [str(e) for e in range(10)]  # one line per env
+
+
+def test_report_html_without_videos_or_network_runs(tmp_path):
+    rows = [r for r in paperlike(np.random.default_rng(10), n_env=2) if r["tags"]["strategy"] == "onboard"]
+    report.write_report(tmp_path, rows)
+    page = _Page((tmp_path / "report.html").read_text())
+    assert not page.videos and "Picked runs" not in (tmp_path / "report.html").read_text()
+    cells = {r[0]: r[1] for r in page.rows if r and len(r) == 4 and r[0] != "statement"}
+    assert len(cells) == len(claims.STATEMENTS) and set(cells.values()) == {"not measured"}

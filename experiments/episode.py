@@ -55,6 +55,7 @@ from experiments.config import NETWORK_STRATEGIES, RunConfig
 from experiments.inbox import MessageInbox
 from experiments.jsonio import dumps
 from simulation.files import write_atomic
+from simulation.polyline import Polyline
 from simulation.world import PhysicsInstability
 
 #: Seed-stream index of each component (children of SeedSequence(run.seed)).
@@ -329,11 +330,7 @@ class Episode:
     def true_peak(self, path) -> float:
         """The hottest true temperature (degC) along ``path`` (m) for a robot leaving now at its
         top speed: each point read at the time it would be passed."""
-        path = np.asarray(path, float).reshape(-1, 2)
-        seg = np.hypot(*np.diff(path, axis=0).T)
-        s = np.concatenate([[0.0], np.cumsum(seg)])
-        along = np.arange(0.0, s[-1] + PEAK_SPACING_M, PEAK_SPACING_M).clip(max=s[-1])
-        pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
+        along, pts = Polyline(path).resample(PEAK_SPACING_M)
         times = self.t + along / self.cfg.run.max_speed
         return float(self.fire.sample_along(pts, times).max())
 

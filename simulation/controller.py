@@ -22,13 +22,15 @@ Units: m, s, rad. The tracker holds no MuJoCo state; ``drive_path`` runs it agai
 """
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+
+from simulation import drive
+from simulation.polyline import Polyline
 
 #: Search bounds for each gain (lo, hi), inclusive; validation and a later tuner use them.
 GAIN_BOUNDS: dict[str, tuple[float, float]] = {
@@ -145,39 +147,23 @@ class PathTracker:
         p = p[keep]
         if len(p) == 1:
             p = np.vstack([p, p + 1e-6])  # a lone goal point: a tiny segment ending there
+        self._line = Polyline(p)
         self._path = p
-        seg = np.diff(p, axis=0)
-        self._seg_len = np.linalg.norm(seg, axis=1)
-        self._seg_dir = seg / self._seg_len[:, None]
-        self._s0 = np.concatenate([[0.0], np.cumsum(self._seg_len)])  # arc length at vertices
-        self._s0_list = self._s0.tolist()
-        self.length = float(self._s0[-1])
-        # turning angle at each interior vertex (rad, 0..pi)
-        headings = np.arctan2(self._seg_dir[:, 1], self._seg_dir[:, 0])
-        self._turn = np.abs(np.angle(np.exp(1j * np.diff(headings))))
+        self.length = self._line.length
+        self._turn = self._line.turning_angles()  # at each interior vertex (rad, 0..pi)
         self._seg = None  # unknown until the next command()
         self.done = False
 
     def _project(self, xy: np.ndarray, lo: int, hi: int) -> tuple[int, float, float]:
         """Nearest point on segments lo..hi-1: (segment, arc length s, distance)."""
-        a = self._path[lo:hi]
-        u = self._seg_dir[lo:hi]
-        t = np.clip(np.einsum("ij,ij->i", xy - a, u), 0.0, self._seg_len[lo:hi])
-        q = a + u * t[:, None]
-        dist = np.linalg.norm(q - xy, axis=1)
-        k = int(np.argmin(dist))
-        return lo + k, float(self._s0[lo + k] + t[k]), float(dist[k])
-
-    def _point_at(self, s: float) -> np.ndarray:
-        s = min(max(s, 0.0), self.length)
-        i = min(max(bisect.bisect_right(self._s0_list, s) - 1, 0), len(self._seg_len) - 1)
-        return self._path[i] + self._seg_dir[i] * (s - self._s0_list[i])
+        k, s, dist = self._line.project(xy, lo, hi)
+        return int(k[0]), float(s[0]), float(dist[0])
 
     def cross_track_error(self, pose) -> float:
         """Distance (m) from the pose's xy to the current path (any segment)."""
         if self._path is None:
             raise ValueError("no path set")
-        return self._project(np.asarray(pose[:2], float), 0, len(self._seg_len))[2]
+        return self._project(np.asarray(pose[:2], float), 0, len(self._line))[2]
 
     # ------------------------------------------------------------- control
     def command(self, pose, dt: float) -> tuple[float, float]:
@@ -189,11 +175,12 @@ class PathTracker:
             return 0.0, 0.0
         xy = np.asarray(pose[:2], float)
         yaw = float(pose[2])
-        n = len(self._seg_len)
+        n = len(self._line)
         if self._seg is None:  # fresh path: global search
             self._seg, s, _ = self._project(xy, 0, n)
         else:  # progress is monotonic: search from the current segment a little way on
-            hi = int(np.searchsorted(self._s0, self._s0[self._seg] + g.lookahead_max + 1.0)) + 1
+            s0 = self._line.s
+            hi = int(np.searchsorted(s0, s0[self._seg] + g.lookahead_max + 1.0)) + 1
             self._seg, s, _ = self._project(xy, self._seg, min(max(hi, self._seg + 2), n))
 
         end = self._path[-1]
@@ -204,9 +191,9 @@ class PathTracker:
             self.done = True
             return 0.0, 0.0
 
-        v_now = 0.5 * self.wheel_radius * float(self._wheels.sum())
+        v_now = drive.twist(*self._wheels.tolist(), self.wheel_radius, self.wheel_separation)[0]
         look = float(np.clip(g.lookahead_min + g.lookahead_time * abs(v_now), g.lookahead_min, g.lookahead_max))
-        carrot = end if remaining < look else self._point_at(s + look)
+        carrot = end if remaining < look else self._line.point_at(s + look)
         dx, dy = carrot - xy
         dist = math.hypot(dx, dy)
         alpha = _wrap(math.atan2(dy, dx) - yaw)
@@ -220,7 +207,7 @@ class PathTracker:
         v = min(v, math.sqrt(2.0 * g.decel * max(remaining, d_end)))
         horizon = s + g.max_speed**2 / (2.0 * g.decel) + look
         for k in range(self._seg, n - 1):  # vertex k + 1 ends segment k
-            s_v = self._s0[k + 1]
+            s_v = self._line.s[k + 1]
             if s_v > horizon:
                 break
             v_c = g.max_speed * (1.0 - g.corner_slowdown * self._turn[k] / math.pi)
@@ -239,8 +226,7 @@ class PathTracker:
     def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
         """(left, right) wheel speeds (rad/s) for the twist, rate-limited by max_wheel_accel over
         the dt of the last ``command``; both wheels' changes share one scale factor."""
-        half = 0.5 * self.wheel_separation * omega
-        target = np.array([v - half, v + half]) / self.wheel_radius
+        target = drive.wheel_speeds(v, omega, self.wheel_radius, self.wheel_separation)
         change = target - self._wheels
         limit = self.gains.max_wheel_accel * self._dt
         biggest = float(np.abs(change).max())
@@ -248,10 +234,6 @@ class PathTracker:
             change *= limit / biggest
         self._wheels = self._wheels + change
         return float(self._wheels[0]), float(self._wheels[1])
-
-    def stop(self) -> None:
-        """Forget the wheel-speed state (after a world reset)."""
-        self._wheels = np.zeros(2)
 
 
 def drive_path(world, tracker: PathTracker, path, control_dt: float = 0.05, max_time: float | None = None,

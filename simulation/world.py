@@ -271,11 +271,6 @@ class RobotWorld:
         """Wheel speed targets (rad/s, positive drives forward), clipped to the actuator range."""
         self._d.ctrl[self._act] = np.clip((left, right), self._ctrl_lo, self._ctrl_hi)
 
-    def set_twist(self, v: float, omega: float) -> None:
-        """Body twist: forward speed v (m/s) and yaw rate omega (rad/s) as wheel targets."""
-        half = 0.5 * self.wheel_separation * omega
-        self.set_wheel_speeds((v - half) / self.wheel_radius, (v + half) / self.wheel_radius)
-
     def step(self, n: int = 1) -> None:
         """Advance n physics steps; PhysicsInstability if MuJoCo warned or the state is not finite."""
         d = self._d

@@ -12,13 +12,15 @@ import time
 import mujoco
 import numpy as np
 
+from simulation.drive import wheel_speeds
 from simulation.environment import generate
 from simulation.world import SCENE_XML, RobotWorld
 
 
-def _circle_ctrl(radius: float = 1.0, v: float = 0.333, r: float = 0.0975, b: float = 0.33):
-    omega = v / radius
-    return (v - omega * b / 2) / r, (v + omega * b / 2) / r
+def _circle_ctrl(world: RobotWorld, radius: float = 1.0, v: float = 0.333) -> tuple[float, float]:
+    """(left, right) wheel speeds (rad/s) for a circle of ``radius`` m at ``v`` m/s."""
+    left, right = wheel_speeds(v, v / radius, world.wheel_radius, world.wheel_separation)
+    return float(left), float(right)
 
 
 def _rate(m, d, chunk: int) -> float:
@@ -34,7 +36,7 @@ def run(quick: bool = False) -> dict[str, float | str]:
     scene_d = mujoco.MjData(scene_m)
     world = RobotWorld(generate(0))
     world_m, world_d = world.physics.model.ptr, world.physics.data.ptr
-    left, right = _circle_ctrl()
+    left, right = _circle_ctrl(world)
     scene_d.ctrl[:] = (left, right)
     world.set_wheel_speeds(left, right)
     for m, d in ((scene_m, scene_d), (world_m, world_d)):  # warm up, reach steady motion

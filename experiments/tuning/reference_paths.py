@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simulation.environment import Environment
+from simulation.polyline import Polyline
 from simulation.world import footprint_radius
 
 #: Arc length (m) of the window cut from a PRM plan around its sharpest vertex.
@@ -49,7 +50,7 @@ class RefPath:
     @property
     def length(self) -> float:
         """Arc length (m)."""
-        return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum())
+        return Polyline(self.points).length
 
 
 def _arc(centre, radius: float, a0: float, a1: float, step: float = 0.1) -> np.ndarray:
@@ -122,23 +123,15 @@ def cut_window(path: np.ndarray, window: float) -> np.ndarray:
     """The part of polyline ``path`` (K, 2) of arc length ``window`` (m) centred on its sharpest
     interior vertex (clipped to the path's ends); the whole path if it has no interior vertex."""
     path = np.asarray(path, float)
-    seg = np.diff(path, axis=0)
-    lens = np.linalg.norm(seg, axis=1)
-    s = np.concatenate([[0.0], np.cumsum(lens)])
     if len(path) < 3:
         return path
-    h = np.arctan2(seg[:, 1], seg[:, 0])
-    turn = np.abs(np.angle(np.exp(1j * np.diff(h))))
-    centre = s[1 + int(np.argmax(turn))]
-    a = min(max(centre - window / 2, 0.0), max(s[-1] - window, 0.0))
-    b = min(a + window, s[-1])
-
-    def at(x):
-        i = int(np.clip(np.searchsorted(s, x, side="right") - 1, 0, len(lens) - 1))
-        return path[i] + seg[i] * ((x - s[i]) / lens[i])
-
+    line = Polyline(path)
+    s = line.s
+    centre = s[1 + int(np.argmax(line.turning_angles()))]
+    a = min(max(centre - window / 2, 0.0), max(line.length - window, 0.0))
+    b = min(a + window, line.length)
     inner = path[(s > a + 1e-9) & (s < b - 1e-9)]
-    return np.vstack([at(a), inner, at(b)])
+    return np.vstack([line.point_at(a), inner, line.point_at(b)])
 
 
 def suite(names: str | tuple[str, ...] = "small") -> list[RefPath]:

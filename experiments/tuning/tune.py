@@ -46,6 +46,7 @@ import numpy as np
 
 from experiments.tuning.reference_paths import RefPath
 from simulation.controller import GAIN_BOUNDS, TrackingGains
+from simulation.polyline import Polyline
 
 #: Gains the search changes (the others keep the start values; see the module docstring).
 TUNED = ("max_omega", "max_wheel_accel", "lookahead_min", "lookahead_time", "lookahead_max",
@@ -118,23 +119,6 @@ class _Recorder:
         self.clipped.append(self._clip)
 
 
-def project(points, path) -> tuple[np.ndarray, np.ndarray]:
-    """Distance (m) from each of ``points`` (P, 2) to polyline ``path`` (K, 2), and the arc
-    length (m) of the nearest point along the path."""
-    p = np.asarray(points, float).reshape(-1, 1, 2)
-    a, b = path[:-1], path[1:]
-    d = b - a
-    ln = np.linalg.norm(d, axis=1)
-    u = d / np.maximum(ln, 1e-12)[:, None]
-    t = np.clip(np.einsum("pkj,kj->pk", p - a, u), 0.0, ln)
-    q = a + u * t[..., None]
-    dist = np.linalg.norm(p - q, axis=2)
-    k = np.argmin(dist, axis=1)
-    s0 = np.concatenate([[0.0], np.cumsum(ln)])
-    rows = np.arange(len(k))
-    return dist[rows, k], s0[k] + t[rows, k]
-
-
 def drive(ref: RefPath, gains: TrackingGains, trace: bool = False) -> dict:
     """Drive ``ref`` with ``gains`` in MuJoCo; the metrics of the drive (see ``score``).
 
@@ -154,7 +138,7 @@ def drive(ref: RefPath, gains: TrackingGains, trace: bool = False) -> dict:
         m.update(unstable=str(exc), arrived=False, time=math.nan)
         return m
     xy = np.column_stack([out["x"], out["y"]])
-    cte, s = project(xy, ref.points)
+    _, s, cte = Polyline(ref.points).project(xy)
     last = ref.points[-1] - ref.points[-2]
     force = np.asarray(world.force).reshape(-1, 2)
     m.update(

@@ -8,7 +8,7 @@ import pytest
 
 from experiments.cli import main
 from experiments.tuning.reference_paths import RefPath, cut_window, open_arena, suite
-from experiments.tuning.tune import (CORRIDOR_M, PENALTY, Evaluator, drive_scored, load_gains, project,
+from experiments.tuning.tune import (CORRIDOR_M, PENALTY, Evaluator, drive_scored, load_gains,
                               score, total, tune, ScoreWeights)
 from simulation.controller import GAIN_BOUNDS, TrackingGains
 from simulation.environment import Box
@@ -112,11 +112,7 @@ def test_score_terms():
     assert score({**m, "unstable": "bad qacc"}) >= 10 * PENALTY
 
 
-def test_project_and_window():
-    path = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
-    d, s = project([[1.0, 0.5], [2.5, 1.0], [3.0, 3.0]], path)
-    assert d == pytest.approx([0.5, 0.5, np.hypot(1, 1)])
-    assert s == pytest.approx([1.0, 3.0, 4.0])
+def test_window_around_the_sharpest_vertex():
     long = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 1.0], [20.0, 1.0], [30.0, 30.0]])
     w = cut_window(long, 6.0)
     assert np.linalg.norm(np.diff(w, axis=0), axis=1).sum() == pytest.approx(6.0)

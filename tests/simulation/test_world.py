@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from simulation.drive import wheel_speeds
 from simulation.environment import Box, Environment, generate, real_robot_arena
 from simulation.world import (RING_SITES, WALL_SIDES, PhysicsInstability, RobotWorld,
                               build_world_mjcf)
@@ -20,8 +21,13 @@ def open_world():
     return RobotWorld(OPEN)
 
 
+def set_twist(world, v, omega):
+    """Drive the twist (v m/s, omega rad/s) through the world's own wheel geometry."""
+    world.set_wheel_speeds(*wheel_speeds(v, omega, world.wheel_radius, world.wheel_separation))
+
+
 def settle(world, v, omega, seconds):
-    world.set_twist(v, omega)
+    set_twist(world, v, omega)
     world.step(int(round(seconds / world.timestep)))
 
 
@@ -95,7 +101,7 @@ def test_spin_in_place_keeps_centre(open_world):
     w.reset()
     yaws = []
     for _ in range(100):  # 5 s at 2 rad/s: more than one and a half turns
-        w.set_twist(0.0, 2.0)
+        set_twist(w, 0.0, 2.0)
         w.step(25)
         yaws.append(w.pose()[2])
         x, y, _ = w.pose()
@@ -129,7 +135,7 @@ def test_driving_into_obstacle_stops_at_it():
     front = 0.1975  # chassis front ahead of the axle (m)
     contacts = 0
     for _ in range(160):  # 8 s at 0.333 m/s would cover 2.7 m without the box
-        w.set_twist(0.333, 0.0)
+        set_twist(w, 0.333, 0.0)
         w.step(25)
         contacts = max(contacts, w.obstacle_contacts())
     x, y, _ = w.pose()

@@ -43,6 +43,7 @@ RANGELESS = ("onboard", *BOUND_STRATEGIES)
 DERIVED = {
     "network": {"strategy": "strategy", "query_range": "query_range", "border_threshold": "safety_threshold"},
     "oracle": {"speed": "max_speed", "threshold": "safety_threshold"},
+    "controller": {"max_speed": "max_speed"},
 }
 
 
@@ -73,11 +74,11 @@ class RunSection:
     replan_period: float = 2.0  # s between replans (the motes' data period t_p): new readings are in by then
     hold_above: float = math.inf  # degC: hold (and retry) when the best route's estimated peak is this hot; inf = always go (the paper)
     stall_timeout: float = 300.0  # s without 0.5 m of progress toward the goal ends the run
-    goal_tolerance: float = 0.5  # m
+    goal_tolerance: float = 0.5  # m: the goal counts as reached within this distance of it
     safety_threshold: float = 70.0  # degC at the robot's base: at or above it the run is unsafe (also the border threshold)
     robot_limit_c: float = 150.0  # degC at the robot's base that destroys it (as a mote); the run ends there
     message_processing_time: float = 0.03  # s per delivered data message
-    max_speed: float = 0.333  # m/s, the paper's 20 m/min cap
+    max_speed: float = 0.333  # m/s, the paper's 20 m/min cap: the tracker's cap, the oracle's speed, true-peak timing
     collision_margin: float = 0.2  # m kept between the robot's footprint and obstacles by the planner
     onboard_sensing: bool = True  # the 16-sensor ring (off for the real-robot arena, as in the paper)
 
@@ -192,10 +193,14 @@ class RunConfig:
             sections[name] = _build_section(t, values, f"{where}: {name}")
         run = sections["run"]
         for name, fields in DERIVED.items():
-            values = {k: getattr(run, src) for k, src in fields.items()}
-            if name == "network" and run.strategy not in NETWORK_STRATEGIES:
-                values["strategy"] = NETWORK_STRATEGIES[0]  # unused: this run has no network
-            sections[name] = dataclasses.replace(sections[name], **values)
+            for k, src in fields.items():
+                value = getattr(run, src)
+                if (name, k) == ("network", "strategy") and value not in NETWORK_STRATEGIES:
+                    value = NETWORK_STRATEGIES[0]  # unused: this run has no network
+                try:
+                    sections[name] = dataclasses.replace(sections[name], **{k: value})
+                except ValueError as exc:  # the section refuses the run's value: name the run field
+                    raise ValueError(f"{where}: run.{src}: {exc}") from None
         cfg = cls(**sections)
         cfg.validate(where)
         return cfg
@@ -229,6 +234,8 @@ class RunConfig:
                 raise ValueError(f"--set {a!r}: expected section.key=value")
             if section not in d:
                 raise ValueError(f"--set {a!r}: unknown section {section!r} (sections: {', '.join(d)})")
+            if name in DERIVED.get(section, {}):
+                raise ValueError(f"--set {a!r}: {section}.{name} is set from [run]: set run.{DERIVED[section][name]} instead")
             if name not in d[section]:
                 raise ValueError(f"--set {a!r}: unknown key {name!r} in [{section}]")
             d[section][name] = parse_value(raw.strip())

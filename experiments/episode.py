@@ -184,8 +184,7 @@ class Episode:
         else:
             self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes,
                                               cfg.planner)
-        gains = dataclasses.replace(cfg.controller, max_speed=min(cfg.controller.max_speed, run.max_speed))
-        self.tracker = PathTracker(gains, self.world.wheel_radius, self.world.wheel_separation)
+        self.tracker = PathTracker(cfg.controller, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
         self.view = None
         streams = np.random.SeedSequence(run.seed).spawn(1)

@@ -44,7 +44,7 @@ GAIN_BOUNDS: dict[str, tuple[float, float]] = {
     "corner_slowdown": (0.0, 1.0),
     "heading_gain": (0.3, 10.0),
     "turn_in_place_angle": (0.3, math.pi),
-    "goal_tolerance": (0.01, 0.5),
+    "done_distance": (0.01, 0.5),
 }
 
 
@@ -52,7 +52,8 @@ GAIN_BOUNDS: dict[str, tuple[float, float]] = {
 class TrackingGains:
     """All tuning of the path tracker, with documented defaults.
 
-    max_speed: forward speed cap (m/s); the paper's 20 m/min.
+    max_speed: forward speed cap (m/s); the paper's 20 m/min. In a run it is ``run.max_speed``
+        (the robot's speed cap, one fact for the tracker, the oracle and the true-peak timing).
     max_omega: yaw-rate cap (rad/s).
     max_wheel_accel: wheel angular acceleration limit (rad/s^2); 16 rad/s^2 is 1.56 m/s^2 at the rim.
     lookahead_min, lookahead_time, lookahead_max: lookahead L = clip(min + time * v, min, max) (m, s, m).
@@ -61,13 +62,14 @@ class TrackingGains:
         (0.64: a 90 deg corner is taken at 68 % speed, a U-turn at 36 %).
     heading_gain: yaw-rate gain (1/s) when turning in place.
     turn_in_place_angle: heading error (rad) above which the robot stops and turns on the spot.
-    goal_tolerance: distance (m) to the path end at which the path counts as done.
+    done_distance: distance (m) to the path's end point within which the tracker is done with
+        the path and stops (not the run's goal radius, ``run.goal_tolerance``).
     """
 
     # Defaults are the committed tuning run (experiments/tuning/tuned_gains.toml, docs/tuning.md):
     #   firenav tune --budget 120 --paths full --seed 0 --workers 1 --out experiments/tuning/tuned_gains.toml
     # (differential evolution, 120 suite evaluations; mean score 0.375 -> 0.146 over 7 paths).
-    # max_speed and goal_tolerance were held fixed. The short lookahead relies on the exact pose
+    # max_speed and done_distance were held fixed. The short lookahead relies on the exact pose
     # the simulation gives; retune if pose noise is added.
     max_speed: float = 0.333
     max_omega: float = 3.549
@@ -79,7 +81,7 @@ class TrackingGains:
     corner_slowdown: float = 0.642
     heading_gain: float = 4.37
     turn_in_place_angle: float = 1.696
-    goal_tolerance: float = 0.05
+    done_distance: float = 0.05
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -187,7 +189,7 @@ class PathTracker:
         d_end = float(np.linalg.norm(end - xy))
         remaining = self.length - s
         # done near the end point, but only once progress is on the last segment (closed loops)
-        if d_end < g.goal_tolerance and (self._seg == n - 1 or remaining < g.goal_tolerance):
+        if d_end < g.done_distance and (self._seg == n - 1 or remaining < g.done_distance):
             self.done = True
             return 0.0, 0.0
 

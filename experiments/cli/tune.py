@@ -53,8 +53,8 @@ def command_line(args) -> str:
 def run(args) -> int:
     from simulation.files import writable_file
     from experiments.tuning.reference_paths import suite
-    from experiments.tuning.tune import (TUNED, Evaluator, gains_toml, load_gains, plan_budget, plot, table,
-                                  total, tune)
+    from experiments.tuning.tune import (TUNED, Evaluator, gains_dict, gains_toml, load_gains, plan_budget, plot,
+                                         table, total, tune)
     from simulation.controller import TrackingGains
 
     pop, gens = plan_budget(args.budget)
@@ -93,8 +93,9 @@ def run(args) -> int:
     ]
     out.write_text(gains_toml(result.best, header))
     tab = table(before, after)
+    best = gains_dict(result.best)
     gains_rows = ["| gain | start | tuned |", "|---|---|---|"] + [
-        f"| {k} | {v:g} | {result.best.to_dict()[k]:g} |" for k, v in start.to_dict().items()]
+        f"| {k} | {v:g} | {best[k]:g} |" for k, v in gains_dict(start).items()]
     table_path.write_text("# Controller tuning: start vs tuned gains\n\n"
                           + "".join(f"    {h}\n" for h in header) + "\n" + tab + "\n"
                           + "\n".join(gains_rows) + "\n\n"

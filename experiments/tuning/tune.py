@@ -15,21 +15,24 @@ is the number of score evaluations: population ``P = max(5, min(2 * d, budget //
 ``d`` tuned gains, and ``budget // P - 1`` generations after the initial one; no polishing
 (``polish=False``: L-BFGS-B's finite differences would spend evaluations on ripples).
 
-Tuned gains: all but ``max_speed`` (the paper's 20 m/min cap; a tuner rewarded for time would
-only push it to the bound) and ``goal_tolerance`` (it trades position at the end for time by
-definition), which keep the start values. Candidates are rounded to 3 decimals before they are
+Tuned gains: all but ``max_speed`` (the run's speed cap ``run.max_speed``, the paper's 20 m/min,
+not a gain: a tuner rewarded for time would only push it to the bound) and ``done_distance`` (it
+trades position at the end for time by definition), which keep the start values. The drives use
+the run's own settings (``RunSection()``): physics and control steps, the speed cap and the
+planner's collision margin. Candidates are rounded to 3 decimals before they are
 driven, so the written file holds exactly the gains that were scored.
 
 Score of one drive (lower is better; ``ScoreWeights`` holds the weights)::
 
     rms_cte * RMS cross-track error / 0.05 m
   + max_cte * max cross-track error / CORRIDOR_M
-  + time    * (arrival time / (length / 0.333 m/s) - 1)      excess over the cap speed
+  + time    * (arrival time / (length / run.max_speed) - 1)      excess over the cap speed
   + heading * |heading error at the end| (rad, vs the last segment)
   + effort  * RMS of (wheel torque / torque limit) over the control steps
   + saturation * fraction of control steps with a wheel at its torque or speed limit
   + PENALTY (+ its share)  for any robot-obstacle contact, for leaving the corridor
-    (max cross-track error > CORRIDOR_M = the planner's 0.2 m collision margin, beyond which the
+    (max cross-track error > CORRIDOR_M = the planner's collision margin (run.collision_margin,
+    0.2 m), beyond which the
     footprint may leave the space the planner checked), for not arriving in
     2 x ideal time + 20 s (plus PENALTY x the fraction of the path left), for tipping over;
     10 x PENALTY when MuJoCo reports an instability.
@@ -38,12 +41,14 @@ The suite's score is the mean over its paths. Units: m, s, rad.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from experiments.config import DERIVED, RunSection
 from experiments.tuning.reference_paths import RefPath
 from simulation.controller import GAIN_BOUNDS, TrackingGains
 from simulation.polyline import Polyline
@@ -51,12 +56,12 @@ from simulation.polyline import Polyline
 #: Gains the search changes (the others keep the start values; see the module docstring).
 TUNED = ("max_omega", "max_wheel_accel", "lookahead_min", "lookahead_time", "lookahead_max",
          "decel", "corner_slowdown", "heading_gain", "turn_in_place_angle")
-REF_SPEED = 0.333  # m/s, SPEC's speed cap: the ideal time is length / REF_SPEED
+#: The run's settings the drives use (physics and control steps, speed cap, collision margin).
+RUN = RunSection()
+REF_SPEED = RUN.max_speed  # m/s: the ideal time is length / REF_SPEED, and the drives' speed cap
 CTE_SCALE_M = 0.05
-CORRIDOR_M = 0.2
+CORRIDOR_M = RUN.collision_margin
 PENALTY = 100.0
-PHYSICS_DT = 0.002  # s, as a run (RunSection.physics_dt)
-CONTROL_DT = 0.05  # s, as a run (RunSection.control_dt)
 DECIMALS = 3
 
 
@@ -84,7 +89,7 @@ def _world(env):
     if w is None:
         if len(_WORLDS) >= 16:
             _WORLDS.clear()
-        w = _WORLDS[env] = RobotWorld(env, timestep=PHYSICS_DT)
+        w = _WORLDS[env] = RobotWorld(env, timestep=RUN.physics_dt)
     w.reset()
     return w
 
@@ -129,11 +134,12 @@ def drive(ref: RefPath, gains: TrackingGains, trace: bool = False) -> dict:
     from simulation.world import PhysicsInstability
 
     world = _Recorder(_world(ref.env))
+    gains = dataclasses.replace(gains, max_speed=REF_SPEED)  # the run's cap, as in an episode
     tracker = PathTracker(gains, world.wheel_radius, world.wheel_separation)
     t_ideal = ref.length / REF_SPEED
     m = {"path": ref.name, "length": ref.length, "t_ideal": t_ideal, "unstable": ""}
     try:
-        out = drive_path(world, tracker, ref.points, control_dt=CONTROL_DT, max_time=2 * t_ideal + 20.0)
+        out = drive_path(world, tracker, ref.points, control_dt=RUN.control_dt, max_time=2 * t_ideal + 20.0)
     except PhysicsInstability as exc:
         m.update(unstable=str(exc), arrived=False, time=math.nan)
         return m
@@ -315,22 +321,30 @@ def tune(evaluator: Evaluator, budget: int, start: TrackingGains = TrackingGains
 
 # ----------------------------------------------------------------- output
 
+def gains_dict(gains: TrackingGains) -> dict:
+    """The gains a ``[controller]`` table holds: all but those set from ``[run]`` (``DERIVED``)."""
+    return {k: v for k, v in gains.to_dict().items() if k not in DERIVED["controller"]}
+
+
 def gains_toml(gains: TrackingGains, header: list[str]) -> str:
     """A ``[controller]`` table of ``gains`` under ``#`` comment lines ``header`` (the format
     ``firenav run --controller FILE`` reads)."""
     import tomli_w
 
     lines = "".join(f"# {h}\n" for h in header)
-    return lines + tomli_w.dumps({"controller": gains.to_dict()})
+    return lines + tomli_w.dumps({"controller": gains_dict(gains)})
 
 
 def load_gains(path) -> TrackingGains:
     """Gains from a TOML file (a ``[controller]`` table or top-level keys); ValueError naming
-    the file and the bad key."""
+    the file and the bad key (a field set from ``[run]`` is one)."""
     from experiments.config import read_toml
 
     d = read_toml(path)
     d = d.get("controller", d)
+    for k, src in DERIVED["controller"].items():
+        if isinstance(d, dict) and k in d:
+            raise ValueError(f"{path}: controller.{k}: not a gain, set run.{src} instead")
     try:
         return TrackingGains.from_dict(d)
     except (TypeError, ValueError) as exc:

@@ -59,6 +59,3 @@ class Failures:
             v = self.lie_value[ids]
             out = np.where(mode == 1, v, np.where(mode == 2, out + v, out))
         return out
-
-    def alive(self, t: float) -> np.ndarray:
-        return self.fail_time > t

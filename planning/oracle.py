@@ -439,10 +439,6 @@ class SpaceTimeOracle:
         n, k, v, _, _ = self._start(xy, t)
         return math.inf if n is None else float(self.step_times[v])
 
-    def safe_route_exists(self, xy, t: float) -> bool:
-        """True when the search finds a safe timed route from ``xy`` at ``t`` to the goal."""
-        return math.isfinite(self.earliest_arrival(xy, t))
-
     def true_temperatures(self, points, times) -> np.ndarray:
         """True temperatures (degC) at points (N, 2) m and times (N,) s: bilinear between cell
         centres (clamped at the grid's edge), linear between stored frames."""

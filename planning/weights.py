@@ -314,10 +314,6 @@ class EdgeTemperatures:
     def n_cells(self) -> int:
         return self._cell_base.n
 
-    @property
-    def n_runs(self) -> int:
-        return len(self._base_key) + len(self._cut_key)
-
     # ------------------------------------------------------------- sensors
     def add_sensors(self, xy, r) -> None:
         """Add sensors (ids continue from the previous ones, starting at 0)."""

@@ -84,7 +84,7 @@ def fire_metrics(field, env, threshold_c: float, check_every_s: float = 10.0,
     out["split_or_partly_burnt_out"] = out["split"] or out["partly_burnt_out"]
 
     ignited = np.isfinite(field.t_ignite)
-    out["burnt_fraction_end"] = float(field.burnt(field.t_end).mean())
+    out["burnt_fraction_end"] = field.burnt_fraction(field.t_end)
     still = field.burning(field.t_end).any()
     out["extinct_time_s"] = None if still or not ignited.any() else float(field.t_burnout[ignited].max())
 

@@ -134,9 +134,9 @@ def test_a_wall_that_never_burns_out_leaves_no_route():
     res = oracle.plan(START, 0.0)
     assert not res.found and res.reason == "no safe route exists on the true field"
     assert res.path.shape == (0, 2) and math.isinf(res.cost) and res.depart is None
-    assert math.isinf(oracle.earliest_arrival(START, 0.0)) and not oracle.safe_route_exists(START, 0.0)
+    assert math.isinf(oracle.earliest_arrival(START, 0.0))
     # without the wall the same oracle set-up has a route
-    assert _oracle(_cold)[1].safe_route_exists(START, 0.0)
+    assert math.isfinite(_oracle(_cold)[1].earliest_arrival(START, 0.0))
 
 
 def test_goes_around_an_obstacle():

@@ -305,11 +305,12 @@ class Episode:
         run, p = self.cfg.run, self.progress
         p.urgent = False
         if self.view is not None:  # statuses age (quiet -> missing) even without new messages
-            self.planner.update_motes(*self.view.arrays(p.t))
-        elif run.strategy == "ideal":  # the true field at every mote site, no network
-            from planning.danger import KNOWN
+            from network.robot_view import MISSING
 
-            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.full(len(self.motes), KNOWN))
+            temps, status = self.view.arrays(p.t)  # temps NaN exactly where never heard
+            self.planner.update_motes(temps, status == MISSING)
+        elif run.strategy == "ideal":  # the true field at every mote site, no network, none missing
+            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.zeros(len(self.motes), bool))
         plan = self.planner.plan(xy, p.t)
         p.replans += 1
         p.last_replan = p.t

@@ -4,11 +4,12 @@ Sensors are discs: a mote reading covers ``mote_radius`` (10 m) around its mote,
 on-board reading ``onboard_radius`` (1 m) around its site. The temperature at a point is the mean
 of the values of the sensors covering it that have a value (SPEC sections 2 and 4):
 
-- a KNOWN mote contributes its latest reading;
-- a MISSING mote contributes ``missing_temperature`` (150 degC by default), so a point covered
+- a mote with a reading (finite temperature) contributes it;
+- a missing mote (the caller's ``missing`` mask: to be planned as dangerous) contributes
+  ``missing_temperature`` (150 degC by default), whatever its last reading, so a point covered
   only by missing motes takes exactly that value and one covered by missing and live motes the
   mean of both (pessimistic, as the paper says);
-- an UNKNOWN mote (never heard) contributes nothing;
+- a mote never heard (temperature NaN) and not missing contributes nothing;
 - a point no valued sensor covers is unknown and planned as ``ambient`` (20 degC).
 
 On-board memory: the 16 ring sensors move with the robot, so their readings are remembered on a
@@ -22,8 +23,6 @@ distance driven, not with the arena.
 from __future__ import annotations
 
 import numpy as np
-
-UNKNOWN, KNOWN, MISSING = 0, 1, 2
 
 #: lattice indices below this (in absolute value) are packed into one integer per site
 _HALF = 1 << 30
@@ -84,17 +83,17 @@ class OnboardMemory:
         return np.arange(n0, n0 + n_new)
 
 
-def sensor_values(temps, status, missing_temperature: float) -> tuple[np.ndarray, np.ndarray]:
-    """(value, has) per mote: the reading for KNOWN, ``missing_temperature`` for MISSING, and
-    has = False for UNKNOWN. Raises ValueError on a status other than 0, 1, 2."""
+def sensor_values(temps, missing, missing_temperature: float) -> tuple[np.ndarray, np.ndarray]:
+    """(value, has) per mote from its latest reading ``temps`` (degC, NaN = never heard) and the
+    boolean ``missing`` mask: ``missing_temperature`` where missing, else the reading; has =
+    False for a mote never heard and not missing. ValueError on a non-boolean mask."""
     temps = np.asarray(temps, float).reshape(-1)
-    status = np.asarray(status).reshape(-1)
-    if len(temps) != len(status):
-        raise ValueError(f"{len(temps)} temperatures but {len(status)} statuses")
-    if not ((status == UNKNOWN) | (status == KNOWN) | (status == MISSING)).all():
-        raise ValueError("mote status must be UNKNOWN=0, KNOWN=1 or MISSING=2")
-    known = (status == KNOWN) & np.isfinite(temps)
-    missing = status == MISSING
+    missing = np.asarray(missing).reshape(-1)
+    if len(temps) != len(missing):
+        raise ValueError(f"{len(temps)} temperatures but {len(missing)} missing flags")
+    if missing.dtype != bool:
+        raise ValueError(f"the missing mask must be boolean, got dtype {missing.dtype}")
+    known = ~missing & np.isfinite(temps)
     value = np.where(known, temps, np.where(missing, float(missing_temperature), 0.0))
     return value, known | missing
 

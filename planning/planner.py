@@ -27,7 +27,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from planning.collision import CollisionWorld
-from planning.danger import KNOWN, MISSING, UNKNOWN, OnboardMemory, point_temperatures, sensor_values
+from planning.danger import OnboardMemory, point_temperatures, sensor_values
 from planning.roadmap import Roadmap
 from planning.search import TargetSearch
 from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights, point_means, segment_temperatures
@@ -35,7 +35,7 @@ from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights,
 #: up to this many candidate start edges are estimated in one go, without bounds first
 _FEW_CANDIDATES = 16
 
-__all__ = ["PlannerConfig", "PlanResult", "TemperaturePlanner", "UNKNOWN", "KNOWN", "MISSING"]
+__all__ = ["PlannerConfig", "PlanResult", "TemperaturePlanner"]
 
 
 @dataclass(frozen=True)
@@ -92,8 +92,8 @@ class PlanResult:
 class TemperaturePlanner:
     """Plans on ``roadmap`` with edge weights from mote and remembered on-board readings.
 
-    mote_positions (M, 2) m; goal (2,) m. Readings: ``update_motes`` (latest value and status per
-    mote) and ``add_onboard`` (ring readings, remembered on a lattice, see ``planning.danger``).
+    mote_positions (M, 2) m; goal (2,) m. Readings: ``update_motes`` (latest value per mote and
+    which motes are missing) and ``add_onboard`` (ring readings, remembered on a lattice, see ``planning.danger``).
     """
 
     def __init__(self, roadmap: Roadmap, collision: CollisionWorld, goal, mote_positions,
@@ -129,14 +129,15 @@ class TemperaturePlanner:
         self._site_tree: cKDTree | None = None
 
     # ------------------------------------------------------------- readings
-    def update_motes(self, temps, status) -> None:
-        """Latest reading (degC) and status (UNKNOWN=0, KNOWN=1, MISSING=2) of every mote.
+    def update_motes(self, temps, missing) -> None:
+        """Latest reading of every mote (M,) degC, NaN where never heard, and the (M,) boolean
+        ``missing`` mask of motes to plan as dangerous.
 
-        KNOWN motes count with their reading, MISSING ones as a reading at
-        ``missing_temperature`` (so points covered only by missing motes take that value),
-        UNKNOWN ones not at all; points nothing covers are planned at ``ambient``.
+        Motes with a reading count with it, missing ones as a reading at ``missing_temperature``
+        (so points covered only by missing motes take that value), motes never heard not at
+        all; points nothing covers are planned at ``ambient``.
         """
-        value, has = sensor_values(temps, status, self.config.missing_temperature)
+        value, has = sensor_values(temps, missing, self.config.missing_temperature)
         if len(value) != len(self.motes):
             raise ValueError(f"expected {len(self.motes)} mote readings, got {len(value)}")
         self._mote_value, self._mote_has = value, has

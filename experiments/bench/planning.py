@@ -1,6 +1,6 @@
 """Planner benchmark: roadmap build time, and replanning time beside a plain per-edge loop.
 
-A replan is: a fresh set of mote readings (values and statuses), the 16 ring readings at the
+A replan is: a fresh set of mote readings (values and the missing mask), the 16 ring readings at the
 robot's current position, then ``TemperaturePlanner.plan`` (connect the position, all edge
 weights, Dijkstra). The baseline does the same work with a Python loop over edges, computing each
 edge's 100 points and their covering means with numpy, then the same Dijkstra. The replan is
@@ -20,7 +20,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from planning import KNOWN, MISSING, CollisionWorld, PlannerConfig, Roadmap, RoadmapConfig, TemperaturePlanner
+from planning import CollisionWorld, PlannerConfig, Roadmap, RoadmapConfig, TemperaturePlanner
 from planning.danger import point_temperatures
 from planning.search import shortest_path
 from planning.weights import edge_points, edge_weights
@@ -33,8 +33,8 @@ PARTS = ("readings", "temperatures", "search", "start")
 
 def _readings(rng, motes, step):
     temps = 20.0 + 400.0 * np.exp(-((motes - 50.0) ** 2).sum(1) / (200.0 + 20.0 * step)) + rng.normal(0, 1, len(motes))
-    status = np.where(rng.random(len(motes)) < 0.1, MISSING, KNOWN).astype(np.int8)
-    return temps, status
+    missing = rng.random(len(motes)) < 0.1
+    return temps, missing
 
 
 def _baseline_plan(pl: TemperaturePlanner, p: np.ndarray) -> float:
@@ -56,20 +56,20 @@ def _baseline_plan(pl: TemperaturePlanner, p: np.ndarray) -> float:
 
 
 def _workload(env, n: int, changes: str):
-    """The replans' inputs, step by step: (mote temps, statuses, ring readings, position)."""
+    """The replans' inputs, step by step: (mote temps, missing mask, ring readings, position)."""
     rng = np.random.default_rng(0)
     motes = env.mote_array()
     heading = np.subtract(env.goal, env.start) / np.hypot(*np.subtract(env.goal, env.start))
-    temps, status = _readings(rng, motes, 0)
+    temps, missing = _readings(rng, motes, 0)
     for step in range(n):
         p = np.asarray(env.start) + step * 0.5 * heading  # 0.5 m per replan: new sites appear
         if changes == "all":
-            temps, status = _readings(rng, motes, step)
+            temps, missing = _readings(rng, motes, step)
         else:
             temps = temps.copy()
             pick = rng.choice(len(motes), 5, replace=False)
             temps[pick] += rng.normal(0, 5, 5)
-        yield temps, status, (p + RING, 20.0 + rng.random(16), float(step)), p
+        yield temps, missing, (p + RING, 20.0 + rng.random(16), float(step)), p
 
 
 def _replan_case(world, env, rm: Roadmap, n_fast: int, n_slow: int, label: str, changes: str = "all",
@@ -82,10 +82,10 @@ def _replan_case(world, env, rm: Roadmap, n_fast: int, n_slow: int, label: str, 
     rings = []
     steps = _workload(env, n_fast, changes)
     for step in tqdm(range(n_fast), desc=f"replan {label}", file=sys.stderr, leave=False):
-        temps, status, ring, p = next(steps)
+        temps, missing, ring, p = next(steps)
         rings.append(ring)
         t0 = time.perf_counter()
-        pl.update_motes(temps, status)
+        pl.update_motes(temps, missing)
         pl.add_onboard(*ring)
         t1 = time.perf_counter()
         pl.edge_temperatures()
@@ -106,7 +106,7 @@ def _replan_case(world, env, rm: Roadmap, n_fast: int, n_slow: int, label: str, 
         ref = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
         for r in rings:
             ref.add_onboard(*r)
-        ref.update_motes(temps, status)
+        ref.update_motes(temps, missing)
         ref = ref.plan(p)
         agree = ref.cost == res.cost and np.array_equal(ref.nodes, res.nodes)
     f = float(np.median(total))
@@ -120,9 +120,9 @@ def _replan_case(world, env, rm: Roadmap, n_fast: int, n_slow: int, label: str, 
     if profile:
         pl = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
         prof = cProfile.Profile()
-        for temps, status, ring, p in _workload(env, profile, changes):
+        for temps, missing, ring, p in _workload(env, profile, changes):
             prof.enable()
-            pl.update_motes(temps, status)
+            pl.update_motes(temps, missing)
             pl.add_onboard(*ring)
             pl.plan(p)
             prof.disable()

@@ -99,7 +99,7 @@ def open_arena(name: str, points: np.ndarray, margin: float = ARENA_MARGIN_M) ->
 def prm_window(env_id: int, window: float = PRM_WINDOW_M) -> RefPath:
     """The window of a real PRM plan in paper environment ``env_id`` (see the module docstring)."""
     from planning.collision import CollisionWorld
-    from planning.planner import KNOWN, PlannerConfig, TemperaturePlanner
+    from planning.planner import PlannerConfig, TemperaturePlanner
     from planning.roadmap import Roadmap, RoadmapConfig
     from simulation.environment import generate
 
@@ -109,7 +109,7 @@ def prm_window(env_id: int, window: float = PRM_WINDOW_M) -> RefPath:
     motes = env.mote_array()
     planner = TemperaturePlanner(roadmap, collision, env.goal, motes, PlannerConfig())
     hot = np.hypot(*(motes - np.asarray(env.ignition)).T) < FIRE_RADIUS_M
-    planner.update_motes(np.where(hot, FIRE_TEMPERATURE_C, 20.0), np.full(len(motes), KNOWN))
+    planner.update_motes(np.where(hot, FIRE_TEMPERATURE_C, 20.0), np.zeros(len(motes), bool))
     plan = planner.plan(env.start)
     if not plan.found:
         raise RuntimeError(f"no PRM plan in environment {env_id}: {plan.reason}")

@@ -3,7 +3,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from planning import KNOWN, MISSING, UNKNOWN, CollisionWorld, PlannerConfig, Roadmap, RoadmapConfig, TemperaturePlanner, plot_plan
+from planning import CollisionWorld, PlannerConfig, Roadmap, RoadmapConfig, TemperaturePlanner, plot_plan
 from planning.danger import OnboardMemory, point_temperatures
 from planning.search import shortest_path
 from planning.weights import EdgeCoverage, EdgeTemperatures, coverage_intervals, edge_points, edge_weights
@@ -66,10 +66,10 @@ def test_sparse_temperatures_match_pointwise_reference_on_random_cases():
         b = rng.uniform(0, 60, (80, 2))
         b[:3] = a[:3]  # zero-length edges
         motes = np.stack(np.meshgrid(np.arange(0, 61, 10.0), np.arange(0, 61, 10.0)), -1).reshape(-1, 2)
-        status = rng.choice([UNKNOWN, KNOWN, MISSING], len(motes), p=[0.2, 0.6, 0.2])
+        kind = rng.choice([0, 1, 2], len(motes), p=[0.2, 0.6, 0.2])  # never heard, heard, missing
         temps = rng.uniform(0, 400, len(motes))
-        value = np.where(status == KNOWN, temps, 150.0)
-        has = status != UNKNOWN
+        value = np.where(kind == 1, temps, 150.0)
+        has = kind != 0
         model = EdgeTemperatures(a, b, 50, motes, np.full(len(motes), 10.0))
         sites = np.zeros((0, 2))
         for _ in range(3):  # on-board sites arrive in batches
@@ -134,7 +134,7 @@ def test_w_temp_zero_gives_euclidean_shortest_path(open_world):
     world, rm, motes = open_world
     start, goal = np.array([5.0, 5.0]), np.array([55.0, 55.0])
     pl = TemperaturePlanner(rm, world, goal, motes, PlannerConfig(w_temp=0.0))
-    pl.update_motes(_hot_centre(motes), np.full(len(motes), KNOWN))
+    pl.update_motes(_hot_centre(motes), np.zeros(len(motes), bool))
     res = pl.plan(start)
     g, src = _nx_graph(pl, start, lambda p, q: {"weight": float(np.hypot(*(q - p)))})
     assert res.found and res.reason == "ok"
@@ -152,7 +152,7 @@ def test_w_dist_zero_minimises_hottest_point(open_world):
     safe = TemperaturePlanner(rm, world, goal, motes, PlannerConfig(w_dist=0.0))
     short = TemperaturePlanner(rm, world, goal, motes, PlannerConfig(w_temp=0.0))
     for p in (safe, short):
-        p.update_motes(temps, np.full(len(motes), KNOWN))
+        p.update_motes(temps, np.zeros(len(motes), bool))
     rs, rd = safe.plan(start), short.plan(start)
 
     def hottest(p, q):
@@ -177,7 +177,7 @@ def test_w_dist_zero_minimises_hottest_point(open_world):
 def test_default_weights_detour_around_hot_region(open_world):
     world, rm, motes = open_world
     pl = TemperaturePlanner(rm, world, (55.0, 55.0), motes)
-    pl.update_motes(_hot_centre(motes), np.full(len(motes), KNOWN))
+    pl.update_motes(_hot_centre(motes), np.zeros(len(motes), bool))
     res = pl.plan((5.0, 5.0))
     assert res.found and res.max_temperature < 70.0
     w = PlannerConfig()
@@ -191,33 +191,28 @@ def test_unknown_is_ambient_and_missing_is_dangerous(open_world):
     cfg = PlannerConfig()
     pl = TemperaturePlanner(rm, world, (55.0, 55.0), motes, cfg)
     # nothing heard: all ambient, plan = shortest (same path as w_temp = 0)
-    pl.update_motes(np.zeros(len(motes)), np.full(len(motes), UNKNOWN))
+    pl.update_motes(np.full(len(motes), np.nan), np.zeros(len(motes), bool))
     res = pl.plan((5.0, 5.0))
     ref = TemperaturePlanner(rm, world, (55.0, 55.0), motes, PlannerConfig(w_temp=0.0)).plan((5.0, 5.0))
     assert res.max_temperature == cfg.ambient
     np.testing.assert_allclose(res.path, ref.path)
     # one mote missing: points only it covers take the assumed temperature, shared points the mean
-    status = np.full(len(motes), KNOWN)
+    missing = np.zeros(len(motes), bool)
     i = int(np.flatnonzero((motes == [30.0, 30.0]).all(1))[0])
-    status[i] = MISSING
+    missing[i] = True
     temps = np.full(len(motes), 30.0)
-    pl.update_motes(temps, status)
+    pl.update_motes(temps, missing)
     # (30, 30) is covered by the missing mote and its four neighbours 10 m away
     assert pl.temperature_at([[30.0, 30.0]])[0] == pytest.approx((cfg.missing_temperature + 4 * 30.0) / 5)
     assert pl.temperature_at([[35.0, 30.0]])[0] == pytest.approx((cfg.missing_temperature + 30.0) / 2)
-    status[:] = MISSING
-    pl.update_motes(temps, status)
+    pl.update_motes(temps, np.ones(len(motes), bool))
     assert pl.temperature_at([[12.0, 47.0]])[0] == pytest.approx(cfg.missing_temperature)
-    # UNKNOWN motes are not counted: the other covering mote decides
-    status[:] = KNOWN
-    status[i] = UNKNOWN
-    temps[i] = 999.0
-    pl.update_motes(temps, status)
+    # motes never heard (NaN) are not counted: the other covering mote decides
+    temps[i] = np.nan
+    pl.update_motes(temps, np.zeros(len(motes), bool))
     assert pl.temperature_at([[35.0, 30.0]])[0] == pytest.approx(30.0)
     # a missing region in the way is avoided
-    status[:] = KNOWN
-    status[i] = MISSING
-    pl.update_motes(np.full(len(motes), 20.0), status)
+    pl.update_motes(np.full(len(motes), 20.0), missing)
     res = pl.plan((5.0, 5.0))
     assert res.found and res.max_temperature < cfg.missing_temperature
 
@@ -225,7 +220,7 @@ def test_unknown_is_ambient_and_missing_is_dangerous(open_world):
 def test_onboard_readings_are_remembered(open_world):
     world, rm, motes = open_world
     pl = TemperaturePlanner(rm, world, (55.0, 55.0), motes)
-    pl.update_motes(np.zeros(len(motes)), np.full(len(motes), UNKNOWN))
+    pl.update_motes(np.full(len(motes), np.nan), np.zeros(len(motes), bool))
     ang = np.arange(16) * 2 * np.pi / 16
     ring = np.array([20.0, 20.0]) + np.column_stack([np.cos(ang), np.sin(ang)])
     pl.add_onboard(ring, np.full(16, 300.0), t=1.0)
@@ -284,7 +279,7 @@ def test_goal_within_the_margin_is_reached(open_world):
 def test_plot_writes_png(open_world, tmp_path):
     world, rm, motes = open_world
     pl = TemperaturePlanner(rm, world, (55.0, 55.0), motes)
-    pl.update_motes(_hot_centre(motes), np.full(len(motes), KNOWN))
+    pl.update_motes(_hot_centre(motes), np.zeros(len(motes), bool))
     out = tmp_path / "plan.png"
     plot_plan(pl, pl.plan((5.0, 5.0)), out, resolution=1.0)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -300,7 +295,7 @@ def test_planner_config_validation_names_field(field, value):
 def test_bad_readings_are_rejected(open_world):
     world, rm, motes = open_world
     pl = TemperaturePlanner(rm, world, (55.0, 55.0), motes)
-    with pytest.raises(ValueError, match="status"):
+    with pytest.raises(ValueError, match="boolean"):
         pl.update_motes(np.zeros(len(motes)), np.full(len(motes), 7))
     with pytest.raises(ValueError, match="mote readings"):
-        pl.update_motes(np.zeros(3), np.ones(3))
+        pl.update_motes(np.zeros(3), np.zeros(3, bool))

@@ -4,7 +4,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from planning import KNOWN, MISSING, UNKNOWN, CollisionWorld, Roadmap, RoadmapConfig, TemperaturePlanner
+from planning import CollisionWorld, Roadmap, RoadmapConfig, TemperaturePlanner
 from planning.danger import point_temperatures
 from planning.search import TargetSearch, shortest_path
 from planning.segment_grid import SegmentGrid
@@ -37,35 +37,39 @@ def _plain_plan(pl: TemperaturePlanner, p, radius=None):
 
 
 def _history(rng, n_steps):
-    """A reproducible sequence of (mote temps, statuses, ring readings or None, robot position)."""
+    """A reproducible sequence of (mote temps (NaN: not heard), missing mask, ring readings or
+    None, robot position)."""
     temps = 20.0 + 300.0 * np.exp(-((MOTES - 30.0) ** 2).sum(1) / 150.0)
-    status = np.full(len(MOTES), UNKNOWN)
+    heard = np.zeros(len(MOTES), bool)
+    missing = np.zeros(len(MOTES), bool)
     p = np.array([6.0, 5.0])
     steps = []
     for i in range(n_steps):
         temps = temps.copy()
-        status = status.copy()
+        heard, missing = heard.copy(), missing.copy()
         kind = i % 6
         if kind in (0, 1, 3):  # some motes change, some are first heard
             pick = rng.choice(len(MOTES), 5, replace=False)
             temps[pick] += rng.normal(0.0, 40.0, 5)
-            status[pick] = KNOWN
+            heard[pick], missing[pick] = True, False
         if kind == 2:  # some go missing, one is forgotten
-            status[rng.choice(len(MOTES), 3, replace=False)] = MISSING
-            status[rng.integers(len(MOTES))] = UNKNOWN
+            missing[rng.choice(len(MOTES), 3, replace=False)] = True
+            j = rng.integers(len(MOTES))
+            heard[j], missing[j] = False, False
+        readings = np.where(heard, temps, np.nan)
         if kind == 4:  # the robot holds: nothing new at all
-            steps.append((temps, status, None, p.copy()))
+            steps.append((readings, missing, None, p.copy()))
             continue
         if kind != 5:
             p = p + rng.uniform(0.2, 1.6, 2)
         ring = (p + RING, 20.0 + 200.0 * rng.random(16), float(i))  # re-reads sites near the last ones
-        steps.append((temps, status, ring, p.copy()))
+        steps.append((readings, missing, ring, p.copy()))
     return steps
 
 
 def _fresh(world, rm, goal, motes, history, upto):
     pl = TemperaturePlanner(rm, world, goal, motes)
-    for temps, status, ring, _ in history[: upto + 1]:
+    for _, _, ring, _ in history[: upto + 1]:
         if ring is not None:
             pl.add_onboard(*ring)
     pl.update_motes(history[upto][0], history[upto][1])
@@ -80,8 +84,8 @@ def test_every_incremental_replan_equals_a_planner_built_from_scratch(connection
     history = _history(np.random.default_rng(7), 30)
     pl = TemperaturePlanner(rm, world, goal, MOTES)
     n_found = 0
-    for i, (temps, status, ring, p) in enumerate(history):
-        pl.update_motes(temps, status)
+    for i, (temps, missing, ring, p) in enumerate(history):
+        pl.update_motes(temps, missing)
         if ring is not None:
             pl.add_onboard(*ring)
         got = pl.plan(p)
@@ -145,7 +149,7 @@ def test_start_next_to_a_wall_falls_back_to_the_nearest_free_node_as_the_roadmap
     world = CollisionWorld([Box(30.0, 30.0, 1.0, 50.0)], ARENA, ROBOT_RADIUS)
     rm = Roadmap.build(world, RoadmapConfig(n_nodes=120, connection="knn", k=3, seed=1))
     pl = TemperaturePlanner(rm, world, (50.0, 30.0), MOTES)
-    pl.update_motes(np.full(len(MOTES), 40.0), np.full(len(MOTES), KNOWN))
+    pl.update_motes(np.full(len(MOTES), 40.0), np.zeros(len(MOTES), bool))
     fallback = 0
     for y in np.linspace(8.0, 52.0, 45):
         p = np.array([30.0 - 0.5 - world.radius - 0.01, y])  # just west of the wall

@@ -35,9 +35,12 @@ run with no safe route on the true field at all (``experiments.bound``) is ``no_
 so ``RunConfig.from_dict(result["config"])`` reproduces the run.
 
 What a video or a user may read off a running ``Episode``: ``cfg``, ``env``, ``fire``,
-``world``, ``roadmap``, ``motes`` ((M, 2) m), ``network`` (None for on-board only), ``view``,
-``planner``, ``plan`` (the last ``PlanResult``), ``path`` ((K, 2) m, the path being tracked),
-``base_temp`` (degC at the robot's base), ``t`` (fire time, s).
+``world``, ``roadmap``, ``motes`` ((M, 2) m), ``network`` (None for on-board only),
+``mote_state_names`` (the name of each value of ``network.mote_states(t)``), ``query_tree()``
+(the latest query's tree as (E, 2, 2) m child -> parent segments), ``view``, ``planner``,
+``plan`` (the last ``PlanResult``), ``path`` ((K, 2) m, the path being tracked), ``base_temp``
+(degC at the robot's base), ``t`` (fire time, s). ``simulation.render.EpisodeLike`` is that
+interface as the episode video reads it.
 """
 from __future__ import annotations
 
@@ -187,10 +190,13 @@ class Episode:
         self.tracker = PathTracker(cfg.controller, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
         self.view = None
+        self.mote_state_names: tuple[str, ...] = ()
         streams = np.random.SeedSequence(run.seed).spawn(1)
         if run.strategy in NETWORK_STRATEGIES:
             from network.robot_view import RobotView
-            from network.simulator import SensorNetwork
+            from network.simulator import MOTE_STATE_NAMES, SensorNetwork
+
+            self.mote_state_names = MOTE_STATE_NAMES
 
             self.network = SensorNetwork(self.motes, self.fire.sampler(self.motes), cfg.network,
                                          np.random.default_rng(streams[STREAM_NETWORK]), t0=run.start_time)
@@ -333,6 +339,19 @@ class Episode:
         along, pts = Polyline(path).resample(PEAK_SPACING_M)
         times = self.t + along / self.cfg.run.max_speed
         return float(self.fire.sample_along(pts, times).max())
+
+    def query_tree(self) -> np.ndarray:
+        """(E, 2, 2) m: each mote in the latest query's tree and its parent's position (the
+        robot's mote for the root's children); (0, 2, 2) without a network or a query."""
+        if self.network is None or not self.network.queries:
+            return np.zeros((0, 2, 2))
+        from network.simulator import NO_PARENT, ROOT_PARENT
+
+        parents = self.network.parents()
+        child = np.flatnonzero(parents != NO_PARENT)
+        par = parents[child]
+        ends = np.where((par == ROOT_PARENT)[:, None], self.world.mote_position()[None, :], self.motes[np.maximum(par, 0)])
+        return np.stack([self.motes[child], ends], axis=1).reshape(-1, 2, 2)
 
     @property
     def waiting(self) -> bool:

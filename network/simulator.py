@@ -37,6 +37,8 @@ from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 
 OUTSIDE, ANSWERING, BORDER, QUIET, DEAD = 0, 1, 2, 3, 4  # mote_states() values
+#: The name of each mote_states() value, indexed by it (what a video colours and labels).
+MOTE_STATE_NAMES = ("outside", "answering", "border", "quiet", "dead")
 ROOT_PARENT, NO_PARENT = -2, -1  # parents() values
 
 _US = 1_000_000  # clock ticks per second

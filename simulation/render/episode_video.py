@@ -36,16 +36,12 @@ class MessageCountsLike(Protocol):
 
 
 class NetworkLike(Protocol):
-    """A ``network.simulator.SensorNetwork``: mote states and the query tree at fire time t."""
+    """A ``network.simulator.SensorNetwork``: mote states at fire time t and message counts."""
 
-    queries: Sequence  #: the queries issued so far
     counts: MessageCountsLike
 
     def mote_states(self, t: float) -> np.ndarray:
-        """(M,) states at t s, values of ``overlay.MOTE_STATES``."""
-
-    def parents(self) -> np.ndarray:
-        """(M,) parent in the latest query's tree: a mote index, ``overlay.ROOT_PARENT`` or ``NO_PARENT``."""
+        """(M,) states at t s: indices into ``EpisodeLike.mote_state_names``."""
 
 
 class RunSettings(Protocol):
@@ -68,9 +64,14 @@ class EpisodeLike(Protocol):
     roadmap: RoadmapLike  #: drawn faintly on the floor
     motes: np.ndarray  #: (M, 2) mote positions, m
     network: NetworkLike | None  #: None for a run without a network (on-board sensing only)
+    mote_state_names: Sequence[str]  #: the name of each value of ``network.mote_states(t)`` (keys of ``overlay.MOTE_RGBA``)
     path: np.ndarray  #: (K, 2) the current path, m
     cfg: ConfigLike  #: the run's configuration
     base_temp: float  #: degC at the robot's base at the last control step (NaN before the first)
+
+    def query_tree(self) -> np.ndarray:
+        """(E, 2, 2) m: each mote in the latest query's tree and its parent's position (the
+        robot's mote for the root's children); (0, 2, 2) without a network or a query."""
 
 
 class EpisodeVideo:
@@ -107,6 +108,9 @@ class EpisodeVideo:
         except BaseException:
             self.renderer.close()
             raise
+        self.state_names = tuple(episode.mote_state_names)
+        if episode.network is not None:
+            overlay.mote_rgba([], self.state_names)  # every state the network names has a colour
         bounds = episode.env.bounds
         self.scale = overlay.marker_scale(bounds)
         self.floor = overlay.FloorPicture(bounds)
@@ -144,9 +148,8 @@ class EpisodeVideo:
         """The scene decorator of one frame: path, query tree, motes, sensor ring, robot marker."""
         ov, world, net = overlay, ep.world, ep.network
         motes = np.asarray(ep.motes, dtype=float).reshape(-1, 2)
-        parents = net.parents() if net is not None and net.queries else None
-        mote_rgba = ov.mote_rgba(states) if states is not None else [ov.ONBOARD_MOTE_RGBA] * len(motes)
-        mote_xy = world.mote_position()
+        tree = ep.query_tree()
+        mote_rgba = ov.mote_rgba(states, self.state_names) if states is not None else [ov.ONBOARD_MOTE_RGBA] * len(motes)
         r, lw, scale = self.mote_r, self.lw, self.scale
         path = np.asarray(ep.path, dtype=float).reshape(-1, 2)
         ring = world.ring_positions()
@@ -157,14 +160,10 @@ class EpisodeVideo:
         def decorate(scene, k):
             if len(path) >= 2:
                 ov.add_polyline(scene, path, 0.05, ov.PATH_RGBA, 2 * lw + 1)
-            if parents is not None:
-                child = np.flatnonzero(parents != ov.NO_PARENT)
-                if len(child):
-                    p0 = np.column_stack([motes[child], np.full(len(child), r)])
-                    par = parents[child]
-                    ends = np.where((par == ov.ROOT_PARENT)[:, None], mote_xy[None, :], motes[np.maximum(par, 0)])
-                    p1 = np.column_stack([ends, np.full(len(child), r)])
-                    ov.add_segments(scene, p0, p1, ov.TREE_RGBA, lw)
+            if len(tree):  # child -> parent
+                z = np.full(len(tree), r)
+                ov.add_segments(scene, np.column_stack([tree[:, 0], z]), np.column_stack([tree[:, 1], z]),
+                                ov.TREE_RGBA, lw)
             for m, rgba in zip(motes, mote_rgba):  # flat discs: they never hide the robot in the chase view
                 ov.add_disc(scene, (m[0], m[1], 0.5 * r), r, 0.5 * r, rgba)
             for p, c in zip(ring, ring_rgb):
@@ -199,7 +198,8 @@ class EpisodeVideo:
                                   f"messages {sent:,}   robot {temp_s}"])
         if states is not None:
             self._states_seen.update(np.unique(states).tolist())
-            overlay.put_legend(img, overlay.legend_items(self._states_seen), (8, int(img.shape[0] * 0.72)))
+            overlay.put_legend(img, overlay.legend_items(self._states_seen, self.state_names),
+                               (8, int(img.shape[0] * 0.72)))
         return img
 
     def close(self) -> None:

@@ -28,12 +28,9 @@ FIRE_VISIBLE_C = 30.0
 FIRE_ALPHA = 0.8
 CONTOUR_RGB = (0, 255, 255)
 
-#: The sensor network's mote states: the values ``SensorNetwork.mote_states(t)`` returns (the
-#: constants OUTSIDE ... DEAD of ``network.simulator``) and of ``parents()``, ROOT_PARENT (the
-#: robot's mote) and NO_PARENT. simulation/ does not import network/; a test checks they agree.
-MOTE_STATES = {"outside": 0, "answering": 1, "border": 2, "quiet": 3, "dead": 4}
-ROOT_PARENT, NO_PARENT = -2, -1
-#: Mote colours (RGBA) by state, and the legend's label of each state in the order shown.
+#: Mote colours (RGBA) by state name, and the legend's label of each state in the order shown.
+#: The names are the network's (``EpisodeLike.mote_state_names``, the name of each value the
+#: network's ``mote_states(t)`` returns); the overlay only knows their colours.
 MOTE_RGBA = {
     "outside": (0.75, 0.75, 0.80, 1.0),  # outside the query: pale grey
     "answering": (0.10, 0.85, 0.20, 1.0),  # answering (spatiotemporal): green
@@ -49,19 +46,21 @@ PATH_RGBA = (0.1, 1.0, 0.3, 1.0)
 ROADMAP_RGBA = (255, 255, 255, 70)  # uint8, on the floor picture
 
 
-def mote_rgba(states: np.ndarray) -> np.ndarray:
-    """(M, 4) float RGBA of mote states (values of ``MOTE_STATES``)."""
-    table = np.zeros((max(MOTE_STATES.values()) + 1, 4))
-    for name, value in MOTE_STATES.items():
-        table[value] = MOTE_RGBA[name]
+def mote_rgba(states: np.ndarray, names) -> np.ndarray:
+    """(M, 4) float RGBA of mote states: values indexing ``names``, state names of ``MOTE_RGBA``."""
+    missing = [n for n in names if n not in MOTE_RGBA]
+    if missing:
+        raise ValueError(f"mote state {missing[0]!r} has no colour (coloured: {', '.join(MOTE_RGBA)})")
+    table = np.array([MOTE_RGBA[n] for n in names], dtype=float).reshape(-1, 4)
     return table[np.asarray(states, dtype=np.int64)]
 
 
-def legend_items(seen_states) -> list[tuple[tuple[int, int, int], str]]:
-    """Legend rows [(uint8 RGB, label)] of the mote states among ``seen_states`` (values)."""
-    seen = {int(s) for s in seen_states}
+def legend_items(seen_states, names) -> list[tuple[tuple[int, int, int], str]]:
+    """Legend rows [(uint8 RGB, label)] of the mote states among ``seen_states`` (values indexing
+    ``names``), in ``MOTE_LEGEND`` order."""
+    seen = {names[int(s)] for s in seen_states}
     return [(tuple(int(255 * c) for c in MOTE_RGBA[name][:3]), label) for name, label in MOTE_LEGEND
-            if MOTE_STATES[name] in seen]
+            if name in seen]
 
 
 def marker_scale(bounds) -> float:

@@ -88,3 +88,25 @@ def test_paper_environment_network_safe_where_onboard_is_not():
     assert onboard["reached"] and not onboard["safe"]
     assert network["reached"] and network["safe"] and network["success"]
     assert network["messages_sent"] > 0 and onboard["messages_sent"] == 0
+
+
+def test_query_tree_and_state_names_come_from_the_network():
+    """What the video reads: the latest query's tree as child -> parent segments, and the
+    network's mote state names (none for an on-board run)."""
+    from network.simulator import MOTE_STATE_NAMES, NO_PARENT, ROOT_PARENT
+
+    ep = Episode(arena_config(strategy="spatiotemporal"), bound=False)
+    assert ep.query_tree().shape == (0, 2, 2)  # no query issued yet
+    assert ep.mote_state_names == MOTE_STATE_NAMES
+    while not ep.network.queries or (ep.network.parents() == NO_PARENT).all():
+        ep.step()
+    tree, parents = ep.query_tree(), ep.network.parents()
+    child = np.flatnonzero(parents != NO_PARENT)
+    assert len(tree) == len(child) > 0
+    np.testing.assert_array_equal(tree[:, 0], ep.motes[child])
+    root = parents[child] == ROOT_PARENT
+    assert root.any()  # the robot's mote is the root's parent end
+    np.testing.assert_allclose(tree[root, 1], np.broadcast_to(ep.world.mote_position(), (root.sum(), 2)))
+    np.testing.assert_array_equal(tree[~root, 1], ep.motes[parents[child][~root]])
+    onboard = Episode(arena_config(strategy="onboard"), bound=False)
+    assert onboard.mote_state_names == () and onboard.query_tree().shape == (0, 2, 2)

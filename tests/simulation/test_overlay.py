@@ -74,14 +74,19 @@ def test_floor_picture_maps_world_points_to_their_pixels():
     assert floor.base[r0, c0, 3] > 0 and floor.base[r0 + 10, c0, 3] == 0
 
 
-def test_mote_states_and_tree_values_are_the_networks():
+def test_every_network_state_has_a_colour_and_a_legend_row():
     from network import simulator
 
-    assert overlay.MOTE_STATES == {"outside": simulator.OUTSIDE, "answering": simulator.ANSWERING,
-                                   "border": simulator.BORDER, "quiet": simulator.QUIET, "dead": simulator.DEAD}
-    assert (overlay.ROOT_PARENT, overlay.NO_PARENT) == (simulator.ROOT_PARENT, simulator.NO_PARENT)
+    names = simulator.MOTE_STATE_NAMES
+    assert names[simulator.DEAD] == "dead" and names[simulator.QUIET] == "quiet"
+    assert set(names) == set(overlay.MOTE_RGBA) == {name for name, _ in overlay.MOTE_LEGEND}
     states = np.array([simulator.DEAD, simulator.BORDER, simulator.OUTSIDE], np.int8)
-    np.testing.assert_allclose(overlay.mote_rgba(states), [overlay.MOTE_RGBA["dead"], overlay.MOTE_RGBA["border"],
-                                                          overlay.MOTE_RGBA["outside"]])
-    labels = [label for _, label in overlay.legend_items({simulator.QUIET, simulator.ANSWERING})]
-    assert labels == ["answering", "silent"]
+    np.testing.assert_allclose(overlay.mote_rgba(states, names), [overlay.MOTE_RGBA["dead"], overlay.MOTE_RGBA["border"],
+                                                                 overlay.MOTE_RGBA["outside"]])
+    labels = [label for _, label in overlay.legend_items({simulator.QUIET, simulator.ANSWERING}, names)]
+    assert labels == ["answering", "silent"]  # in legend order, with the legend's label
+
+
+def test_a_state_without_a_colour_is_refused():
+    with pytest.raises(ValueError, match="'burning' has no colour"):
+        overlay.mote_rgba([0], ("outside", "burning"))

@@ -1,6 +1,8 @@
-"""Fixtures shared across the test tree: the repository root, the small arena and its fire."""
+"""Fixtures shared across the test tree: the repository root, the FDS fixture files, the small
+arena and its fire."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -12,6 +14,18 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 def repo_root() -> Path:
     """The checkout's top folder (where ``pyproject.toml`` is)."""
     return REPO_ROOT
+
+
+@pytest.fixture(scope="session")
+def fds_dir() -> Path:
+    """The folder of FDS fixture files (inputs, device CSVs): ``$FIRENAV_FIXTURES/fds`` or the
+    shared fixtures beside the checkout; the test is skipped when there is none."""
+    env = os.environ.get("FIRENAV_FIXTURES")
+    for root in ([Path(env)] if env else []) + [REPO_ROOT.parent / "shared" / "fixtures",
+                                                  Path("/work/shared/fixtures")]:
+        if (root / "fds").is_dir():
+            return root / "fds"
+    pytest.skip("FDS fixtures not found: set FIRENAV_FIXTURES to the folder holding fds/")
 
 
 @pytest.fixture(scope="session")

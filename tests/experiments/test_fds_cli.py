@@ -1,5 +1,4 @@
 """``firenav fds export`` / ``import``: files written on success, one line and exit 2 (nothing written) on bad input."""
-import os
 import shutil
 from pathlib import Path
 
@@ -11,15 +10,6 @@ from simulation.environment import by_name
 from simulation.fire.fds import read_namelist, write_devc_csv
 from simulation.fire.fds.namelist import device_positions
 from simulation.fire.field import FireField
-
-
-def fixtures() -> Path:
-    repo = Path(__file__).resolve().parents[2]
-    env = os.environ.get("FIRENAV_FIXTURES")
-    for root in ([Path(env)] if env else []) + [repo.parent / "shared" / "fixtures", Path("/work/shared/fixtures")]:
-        if (root / "fds").is_dir():
-            return root / "fds"
-    pytest.skip("FDS fixtures not found: set FIRENAV_FIXTURES to the folder holding fds/")
 
 
 def exported(tmp_path) -> tuple[Path, list[str]]:
@@ -49,23 +39,23 @@ def _bad_csv(tmp_path, body):
 
 
 CASES = {
-    "not degrees Celsius": lambda tmp: ["fds", "import", str(fixtures() / "aspiration_detector_devc.csv")],
-    "missing header lines": lambda tmp: ["fds", "import", str(fixtures() / "thermocouple_time_constant.csv")],
-    "are both at": lambda tmp: ["fds", "import", str(fixtures() / "heat_conduction_a_devc.csv")],
-    "has 2 columns, expected 3": lambda tmp: _bad_csv(tmp, 's,C,C\nFDS Time,"mote000 x0 y0","mote001 x10 y0"\n'
+    "not degrees Celsius": lambda tmp, fds: ["fds", "import", str(fds() / "aspiration_detector_devc.csv")],
+    "missing header lines": lambda tmp, fds: ["fds", "import", str(fds() / "thermocouple_time_constant.csv")],
+    "are both at": lambda tmp, fds: ["fds", "import", str(fds() / "heat_conduction_a_devc.csv")],
+    "has 2 columns, expected 3": lambda tmp, fds: _bad_csv(tmp, 's,C,C\nFDS Time,"mote000 x0 y0","mote001 x10 y0"\n'
                                                            '0,20,20\n2,21\n'),
-    "does not increase": lambda tmp: _bad_csv(tmp, 's,C\nFDS Time,"mote000 x0 y0"\n0,20\n2,21\n1,22\n'),
-    "has no coordinates": lambda tmp: _no_xyz(tmp),
-    "does not parse": lambda tmp: _bad_namelist(tmp),
-    "not paper-1": lambda tmp: _bad_csv(tmp, 's,C\nFDS Time,"mote000 x0 y0"\n0,20\n2,21\n') + ["--env", "1"],
-    "no .smv file": lambda tmp: ["fds", "import", str(exported(tmp)[0]), "--slice"],
+    "does not increase": lambda tmp, fds: _bad_csv(tmp, 's,C\nFDS Time,"mote000 x0 y0"\n0,20\n2,21\n1,22\n'),
+    "has no coordinates": lambda tmp, fds: _no_xyz(tmp, fds()),
+    "does not parse": lambda tmp, fds: _bad_namelist(tmp),
+    "not paper-1": lambda tmp, fds: _bad_csv(tmp, 's,C\nFDS Time,"mote000 x0 y0"\n0,20\n2,21\n') + ["--env", "1"],
+    "no .smv file": lambda tmp, fds: ["fds", "import", str(exported(tmp)[0]), "--slice"],
 }
 
 
-def _no_xyz(tmp):
+def _no_xyz(tmp, fds_dir):
     run = tmp / "sf"
     run.mkdir()
-    shutil.copy(fixtures() / "spreading_fire.fds", run)  # unmodified: its 'Fire Area' device has no XYZ
+    shutil.copy(fds_dir / "spreading_fire.fds", run)  # unmodified: its 'Fire Area' device has no XYZ
     write_devc_csv(run / "spreading_fire_devc.csv", [0.0, 1.0], ["Fire Area"], [[20.0], [21.0]])
     return ["fds", "import", str(run)]
 
@@ -79,8 +69,8 @@ def _bad_namelist(tmp):
 
 
 @pytest.mark.parametrize("says", list(CASES))
-def test_bad_import_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, says):
-    argv = CASES[says](tmp_path)
+def test_bad_import_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, says, request):
+    argv = CASES[says](tmp_path, lambda: request.getfixturevalue("fds_dir"))  # only some cases need the fixtures
     capsys.readouterr()
     dest = tmp_path / "never" / "fire.npz"
     assert main(argv[:3] + ["--out", str(dest)] + argv[3:]) == 2

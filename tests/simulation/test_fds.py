@@ -5,10 +5,8 @@ it, CSVs with broken layouts, and the device CSV of the round trip (made from th
 """
 import dataclasses
 import math
-import os
 import re
 import shutil
-from pathlib import Path
 
 import f90nml
 import numpy as np
@@ -26,13 +24,13 @@ from simulation.fire.model import TEMP_CODE_K, FireParams
 HALF_CODE = TEMP_CODE_K / 2 + 1e-4  # K: the field stores 1/16 K steps, so rounding is within half of one
 
 
-def fixtures() -> Path:
-    repo = Path(__file__).resolve().parents[2]
-    env = os.environ.get("FIRENAV_FIXTURES")
-    for root in ([Path(env)] if env else []) + [repo.parent / "shared" / "fixtures", Path("/work/shared/fixtures")]:
-        if (root / "fds").is_dir():
-            return root / "fds"
-    pytest.skip("FDS fixtures not found: set FIRENAV_FIXTURES to the folder holding fds/")
+def refuses_in_one_line(read, path, text: str, says: str) -> None:
+    """``read(path)`` of a file holding ``text`` raises a one-line ValueError naming the file and ``says``."""
+    path.write_text(text)
+    with pytest.raises(ValueError) as exc:
+        read(path)
+    msg = str(exc.value)
+    assert "\n" not in msg and str(path) in msg and says in msg
 
 
 FDS_FILES = ("aspiration_detector", "heat_conduction_a", "spreading_fire", "thermocouple_time_constant")
@@ -40,8 +38,8 @@ FDS_FILES = ("aspiration_detector", "heat_conduction_a", "spreading_fire", "ther
 
 # ------------------------------------------------------------------ namelist reader on real inputs
 @pytest.mark.parametrize("stem", FDS_FILES)
-def test_every_fixture_input_parses(stem):
-    path = fixtures() / f"{stem}.fds"
+def test_every_fixture_input_parses(stem, fds_dir):
+    path = fds_dir / f"{stem}.fds"
     groups = read_namelist(path)
     text = path.read_text()
     assert len(groups) == len(re.findall(r"^&", text, re.M))  # one group per '&' opening a line
@@ -51,8 +49,8 @@ def test_every_fixture_input_parses(stem):
         assert text.splitlines()[g.line - 1].startswith("&" + g.name)
 
 
-def test_free_text_with_ampersands_needs_the_cut():
-    path = fixtures() / "heat_conduction_a.fds"  # its notes after &TAIL say "Carslaw & Jaeger"
+def test_free_text_with_ampersands_needs_the_cut(fds_dir):
+    path = fds_dir / "heat_conduction_a.fds"  # its notes after &TAIL say "Carslaw & Jaeger"
     with pytest.raises(Exception):
         f90nml.read(str(path))  # the whole file straight into f90nml: a phantom group
     groups = read_namelist(path)
@@ -64,8 +62,8 @@ def test_free_text_with_ampersands_needs_the_cut():
     assert [g.get("ID") for g in groups if g.name == "DEVC"] == ["Back", "8 cm", "6 cm", "4 cm", "2 cm", "Front"]
 
 
-def test_repeated_groups_and_comments_after_slash():
-    groups = read_namelist(fixtures() / "spreading_fire.fds")
+def test_repeated_groups_and_comments_after_slash(fds_dir):
+    groups = read_namelist(fds_dir / "spreading_fire.fds")
     ramps = [g for g in groups if g.name == "RAMP" and g.get("ID") == "HRR"]
     assert [r.get("T") for r in ramps] == [0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 150, 180]
     assert [r.get("F") for r in ramps][-3:] == [10000.0, 10000.0, 0.0]
@@ -91,31 +89,26 @@ def test_strings_with_ampersands():
     ("&HEAD CHID='x' /\n&MESH IJK=10,10,10 XB=((0,1 /\n", "line 2: group &MESH does not parse"),
 ])
 def test_namelist_that_does_not_parse(tmp_path, text, says):
-    path = tmp_path / "bad.fds"
-    path.write_text(text)
-    with pytest.raises(ValueError) as exc:
-        read_namelist(path)
-    msg = str(exc.value)
-    assert "\n" not in msg and str(path) in msg and says in msg
+    refuses_in_one_line(read_namelist, tmp_path / "bad.fds", text, says)
 
 
 # ------------------------------------------------------------------ device CSVs
-def test_read_both_device_files():
-    asp = read_devc_csv(fixtures() / "aspiration_detector_devc.csv")
+def test_read_both_device_files(fds_dir):
+    asp = read_devc_csv(fds_dir / "aspiration_detector_devc.csv")
     assert asp.time_name == "FDS Time" and asp.names == ("sp1", "sp2", "sp3", "asp1")
     assert asp.units == ("kg/m3", "kg/m3", "kg/m3", "%/m")
     assert asp.values.shape == (201, 4) and asp.times[0] == 0.0 and asp.times[-1] == 2.0017191e2
     assert asp.column("asp1")[-1] == 9.5211271e1
-    hc = read_devc_csv(fixtures() / "heat_conduction_a_devc.csv")
+    hc = read_devc_csv(fds_dir / "heat_conduction_a_devc.csv")
     assert hc.names == ("Back", "8 cm", "6 cm", "4 cm", "2 cm", "Front") and hc.units == ("C",) * 6
     assert hc.values.shape == (1001, 6) and hc.times[1] == 2.1067998 and hc.times[-1] == 2.0004132e3
     assert hc.column("Front")[-1] == 1.1875412e2
 
 
-def test_expected_values_table_is_not_device_output():
+def test_expected_values_table_is_not_device_output(fds_dir):
     # thermocouple_time_constant.csv is a names line then rows: no units line
     with pytest.raises(ValueError, match="line 1 is not a units line.*missing header lines"):
-        read_devc_csv(fixtures() / "thermocouple_time_constant.csv")
+        read_devc_csv(fds_dir / "thermocouple_time_constant.csv")
 
 
 @pytest.mark.parametrize("body, says", [
@@ -127,11 +120,7 @@ def test_expected_values_table_is_not_device_output():
     ('s,C\nTime,"a"\n', "no data rows"),
 ])
 def test_broken_device_files(tmp_path, body, says):
-    path = tmp_path / "x_devc.csv"
-    path.write_text(body)
-    with pytest.raises(ValueError) as exc:
-        read_devc_csv(path)
-    assert "\n" not in str(exc.value) and str(path) in str(exc.value) and says in str(exc.value)
+    refuses_in_one_line(read_devc_csv, tmp_path / "x_devc.csv", body, says)
 
 
 def test_write_devc_round_trips(tmp_path):
@@ -145,27 +134,27 @@ def test_write_devc_round_trips(tmp_path):
 
 
 # ------------------------------------------------------------------ import of device output
-def test_units_other_than_celsius_refused():
+def test_units_other_than_celsius_refused(fds_dir):
     with pytest.raises(ValueError, match="column 'sp1' is in 'kg/m3', not degrees Celsius"):
-        import_devc(fixtures() / "aspiration_detector_devc.csv")
+        import_devc(fds_dir / "aspiration_detector_devc.csv")
 
 
-def test_devices_at_one_point_refused():
+def test_devices_at_one_point_refused(fds_dir):
     # heat_conduction_a puts all six devices at XYZ = 0,0,0 (depths into a wall)
     with pytest.raises(ValueError, match="devices 'Back' and '8 cm' are both at"):
-        import_devc(fixtures() / "heat_conduction_a_devc.csv")
+        import_devc(fds_dir / "heat_conduction_a_devc.csv")
 
 
-def test_device_without_coordinates_refused(tmp_path):
-    shutil.copy(fixtures() / "spreading_fire.fds", tmp_path)  # its 'Fire Area' device has XB, no XYZ
+def test_device_without_coordinates_refused(tmp_path, fds_dir):
+    shutil.copy(fds_dir / "spreading_fire.fds", tmp_path)  # its 'Fire Area' device has XB, no XYZ
     write_devc_csv(tmp_path / "spreading_fire_devc.csv", [0.0, 1.0], ["Fire Area"], [[20.0], [21.0]])
     with pytest.raises(ValueError, match="device 'Fire Area' has no coordinates"):
         import_devc(tmp_path)
 
 
-def test_import_samples_equal_the_csv_at_the_devices():
+def test_import_samples_equal_the_csv_at_the_devices(fds_dir):
     """Devices placed at the cell centres of a 3 x 2 grid: the field reproduces their readings."""
-    path = fixtures() / "heat_conduction_a_devc.csv"
+    path = fds_dir / "heat_conduction_a_devc.csv"
     table = read_devc_csv(path)
     centres = [(0.5, 0.5), (1.5, 0.5), (2.5, 0.5), (0.5, 1.5), (1.5, 1.5), (2.5, 1.5)]
     positions = dict(zip(table.names, centres))
@@ -208,9 +197,9 @@ def test_slice_resampling_is_bilinear_and_linear_in_time():
     assert field.t_end == 4.0
 
 
-def test_slice_import_needs_a_complete_output_folder(tmp_path):
+def test_slice_import_needs_a_complete_output_folder(tmp_path, fds_dir):
     pytest.importorskip("fdsreader")
-    shutil.copy(fixtures() / "thermocouple_time_constant.fds", tmp_path)
+    shutil.copy(fds_dir / "thermocouple_time_constant.fds", tmp_path)
     with pytest.raises(ValueError, match="not a complete FDS output folder"):
         import_slice(tmp_path)
 

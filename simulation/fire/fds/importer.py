@@ -57,6 +57,18 @@ class FdsInput:
         return mesh_extent(self.groups, str(self.path))
 
 
+def grid_settings(fds: FdsInput | None, bounds, ambient_c, where: str, keep: str):
+    """(bounds, ambient degC) of an import: those given, else the FDS input's; ValueError
+    naming ``where`` when there are no bounds (``keep``: which input would have given them)."""
+    if bounds is None:
+        bounds = fds.bounds() if fds is not None else None
+        if bounds is None:
+            raise ValueError(f"{where}: no grid bounds (give them, or keep {keep})")
+    if ambient_c is None:
+        ambient_c = fds.ambient_c if fds is not None else AMBIENT_C
+    return bounds, ambient_c
+
+
 def find_outputs(source: str | Path) -> tuple[Path, Path | None]:
     """(device CSV, matching .fds or None) for a folder of FDS output or a ``_devc.csv`` path."""
     src = Path(source)
@@ -177,12 +189,7 @@ def import_devc(source: str | Path, *, bounds=None, cell: float = FireParams.cel
             raise ValueError(f"{where}: device {missing[0]!r} has no coordinates")
     sites = np.array([[float(positions[n][0]), float(positions[n][1])] for n in names])
     _distinct(sites, names, where)
-    if bounds is None:
-        bounds = fds.bounds() if fds is not None else None
-        if bounds is None:
-            raise ValueError(f"{where}: no grid bounds (give them, or keep the .fds with its MESH lines beside it)")
-    if ambient_c is None:
-        ambient_c = fds.ambient_c if fds is not None else AMBIENT_C
+    bounds, ambient_c = grid_settings(fds, bounds, ambient_c, where, "the .fds with its MESH lines beside it")
     cols = [table.names.index(n) for n in names]
     return field_from_devices(table.times, table.values[:, cols], sites, bounds, cell, frame_interval, ambient_c,
                               where, meta={"source": str(csv_path), "devices": len(names)})

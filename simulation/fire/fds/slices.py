@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simulation.fire.fds.importer import FdsInput, _grid, frame_times
+from simulation.fire.fds.importer import FdsInput, _grid, frame_times, grid_settings
 from simulation.fire.field import AMBIENT_C, FireField
 from simulation.fire.model import FireParams, encode_excess
 
@@ -99,12 +99,7 @@ def import_slice(folder: str | Path, *, bounds=None, cell: float = FireParams.ce
     folder = Path(folder)
     fds_files = sorted(folder.glob("*.fds")) if folder.is_dir() else []
     fds = FdsInput(fds_files[0]) if len(fds_files) == 1 else None
-    if bounds is None:
-        bounds = fds.bounds() if fds is not None else None
-        if bounds is None:
-            raise ValueError(f"{folder}: no grid bounds (give them, or keep the one .fds input in the folder)")
-    if ambient_c is None:
-        ambient_c = fds.ambient_c if fds is not None else AMBIENT_C
+    bounds, ambient_c = grid_settings(fds, bounds, ambient_c, str(folder), "the one .fds input in the folder")
     if not (math.isfinite(z)):
         raise ValueError(f"{folder}: slice height must be a number, got {z}")
     times, xs, ys, temps = read_slice(folder, z)

@@ -74,7 +74,8 @@ def test_tiny_sweep_rows_failures_report(client, tmp_path):
     # the report, then `firenav report DIR` rebuilds the same from the file alone
     written = report.write_report(tmp_path)
     first = (tmp_path / "report.md").read_text()
-    assert "injected failure" in first and len(written) == len(figures.FIGURES) + 1
+    assert "injected failure" in first  # the figures, the failure causes' figure and report.md:
+    assert sorted(p.name for p in written) == sorted([*figures.FIGURES.values(), figures.CAUSES_FIGURE, "report.md"])
     for p in written:
         p.unlink()
     assert cli(["report", str(tmp_path)]) == 0

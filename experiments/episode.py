@@ -35,9 +35,12 @@ run with no safe route on the true field at all (``experiments.bound``) is ``no_
 so ``RunConfig.from_dict(result["config"])`` reproduces the run.
 
 What a video or a user may read off a running ``Episode``: ``cfg``, ``env``, ``fire``,
-``world``, ``roadmap``, ``motes`` ((M, 2) m), ``network`` (None for on-board only), ``view``,
-``planner``, ``plan`` (the last ``PlanResult``), ``path`` ((K, 2) m, the path being tracked),
-``base_temp`` (degC at the robot's base), ``t`` (fire time, s).
+``world``, ``roadmap``, ``motes`` ((M, 2) m), ``network`` (None for on-board only),
+``mote_state_names`` (the name of each value of ``network.mote_states(t)``), ``query_tree()``
+(the latest query's tree as (E, 2, 2) m child -> parent segments), ``view``, ``planner``,
+``plan`` (the last ``PlanResult``), ``path`` ((K, 2) m, the path being tracked), ``base_temp``
+(degC at the robot's base), ``t`` (fire time, s). ``simulation.render.EpisodeLike`` is that
+interface as the episode video reads it.
 """
 from __future__ import annotations
 
@@ -55,6 +58,7 @@ from experiments.config import NETWORK_STRATEGIES, RunConfig
 from experiments.inbox import MessageInbox
 from experiments.jsonio import dumps
 from simulation.files import write_atomic
+from simulation.polyline import Polyline
 from simulation.world import PhysicsInstability
 
 #: Seed-stream index of each component (children of SeedSequence(run.seed)).
@@ -183,14 +187,16 @@ class Episode:
         else:
             self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes,
                                               cfg.planner)
-        gains = dataclasses.replace(cfg.controller, max_speed=min(cfg.controller.max_speed, run.max_speed))
-        self.tracker = PathTracker(gains, self.world.wheel_radius, self.world.wheel_separation)
+        self.tracker = PathTracker(cfg.controller, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
         self.view = None
+        self.mote_state_names: tuple[str, ...] = ()
         streams = np.random.SeedSequence(run.seed).spawn(1)
         if run.strategy in NETWORK_STRATEGIES:
             from network.robot_view import RobotView
-            from network.simulator import SensorNetwork
+            from network.simulator import MOTE_STATE_NAMES, SensorNetwork
+
+            self.mote_state_names = MOTE_STATE_NAMES
 
             self.network = SensorNetwork(self.motes, self.fire.sampler(self.motes), cfg.network,
                                          np.random.default_rng(streams[STREAM_NETWORK]), t0=run.start_time)
@@ -305,11 +311,12 @@ class Episode:
         run, p = self.cfg.run, self.progress
         p.urgent = False
         if self.view is not None:  # statuses age (quiet -> missing) even without new messages
-            self.planner.update_motes(*self.view.arrays(p.t))
-        elif run.strategy == "ideal":  # the true field at every mote site, no network
-            from planning.danger import KNOWN
+            from network.robot_view import MISSING
 
-            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.full(len(self.motes), KNOWN))
+            temps, status = self.view.arrays(p.t)  # temps NaN exactly where never heard
+            self.planner.update_motes(temps, status == MISSING)
+        elif run.strategy == "ideal":  # the true field at every mote site, no network, none missing
+            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.zeros(len(self.motes), bool))
         plan = self.planner.plan(xy, p.t)
         p.replans += 1
         p.last_replan = p.t
@@ -329,11 +336,7 @@ class Episode:
     def true_peak(self, path) -> float:
         """The hottest true temperature (degC) along ``path`` (m) for a robot leaving now at its
         top speed: each point read at the time it would be passed."""
-        path = np.asarray(path, float).reshape(-1, 2)
-        seg = np.hypot(*np.diff(path, axis=0).T)
-        s = np.concatenate([[0.0], np.cumsum(seg)])
-        along = np.arange(0.0, s[-1] + PEAK_SPACING_M, PEAK_SPACING_M).clip(max=s[-1])
-        pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
+        along, pts = Polyline(path).resample(PEAK_SPACING_M)
         times = self.t + along / self.cfg.run.max_speed
         return float(self.fire.sample_along(pts, times).max())
 
@@ -346,6 +349,19 @@ class Episode:
                 and self.collision.segment_free(path[-1], self.goal, self.collision.robot_radius):
             head = np.vstack([path, self.goal])
         return head
+
+    def query_tree(self) -> np.ndarray:
+        """(E, 2, 2) m: each mote in the latest query's tree and its parent's position (the
+        robot's mote for the root's children); (0, 2, 2) without a network or a query."""
+        if self.network is None or not self.network.queries:
+            return np.zeros((0, 2, 2))
+        from network.simulator import NO_PARENT, ROOT_PARENT
+
+        parents = self.network.parents()
+        child = np.flatnonzero(parents != NO_PARENT)
+        par = parents[child]
+        ends = np.where((par == ROOT_PARENT)[:, None], self.world.mote_position()[None, :], self.motes[np.maximum(par, 0)])
+        return np.stack([self.motes[child], ends], axis=1).reshape(-1, 2, 2)
 
     @property
     def waiting(self) -> bool:

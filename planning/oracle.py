@@ -321,7 +321,7 @@ class SpaceTimeOracle:
         return int(self.arrival_steps.nbytes + self._safe_bits.nbytes + sum(m[2].nbytes for m in self._moves))
 
     # ------------------------------------------------------------- readings (none needed)
-    def update_motes(self, temps, status) -> None:
+    def update_motes(self, temps, missing) -> None:
         """No-op: the oracle plans on the true field."""
 
     def add_onboard(self, positions, temps, t: float) -> None:
@@ -438,10 +438,6 @@ class SpaceTimeOracle:
         goal, safely by the search's test; inf if it cannot."""
         n, k, v, _, _ = self._start(xy, t)
         return math.inf if n is None else float(self.step_times[v])
-
-    def safe_route_exists(self, xy, t: float) -> bool:
-        """True when the search finds a safe timed route from ``xy`` at ``t`` to the goal."""
-        return math.isfinite(self.earliest_arrival(xy, t))
 
     def true_temperatures(self, points, times) -> np.ndarray:
         """True temperatures (degC) at points (N, 2) m and times (N,) s: bilinear between cell

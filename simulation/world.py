@@ -14,7 +14,6 @@ from __future__ import annotations
 import functools
 import math
 import os
-from pathlib import Path
 
 # Headless by default (no X display on CI or here); an explicit MUJOCO_GL wins.
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -23,10 +22,11 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from simulation.assets import model_dir
 from simulation.environment import Environment
 
-#: The robot model (Menagerie-style directory at the repository root).
-MODEL_DIR = Path(__file__).resolve().parent.parent / "models" / "pioneer3dx"
+#: The robot model's folder (``models/pioneer3dx`` in a checkout, package data when installed).
+MODEL_DIR = model_dir("pioneer3dx")
 ROBOT_XML = MODEL_DIR / "pioneer3dx.xml"
 SCENE_XML = MODEL_DIR / "scene.xml"
 ROBOT_PREFIX = "pioneer3dx/"

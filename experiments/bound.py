@@ -6,7 +6,8 @@ timed route from the start at the start time failed for a reason no strategy cou
 ``no_safe_route``. That answer depends on the fire, the environment, the start, goal and start
 time, the speed, threshold, footprint and margin, not on the strategy or the roadmap, so it is
 computed once per set-up and kept: in this process, and on disk beside the fire cache as a small
-JSON file when the fire has a cache key (fires computed by ``fire_for``).
+JSON file when the fire has a cache key (fires computed by ``fire_for``), pruned like the fires
+(the ``BOUNDS_PER_FIRE`` times ``simulation.cache.keep_count()`` most recently used are kept).
 """
 from __future__ import annotations
 
@@ -18,6 +19,8 @@ from experiments.jsonio import dumps, loads
 from simulation.files import write_atomic
 
 _MEMO: dict[str, float] = {}
+#: Bound files kept per fire field kept (set-ups differing in start time, margin, ... share a fire).
+BOUNDS_PER_FIRE = 10
 
 
 def _key(cfg, fire, collision) -> str | None:
@@ -35,6 +38,7 @@ def oracle_arrival(cfg, fire) -> float:
     ``cfg``'s environment at ``run.start_time`` on ``fire``, or inf."""
     from experiments.episode import collision_world
     from planning.oracle import SpaceTimeOracle
+    from simulation import cache
     from simulation.fire.field import default_cache_dir
 
     env = cfg.run.environment()
@@ -47,6 +51,7 @@ def oracle_arrival(cfg, fire) -> float:
         try:
             value = float(loads(path.read_text())["arrival_s"])
             _MEMO[key] = value
+            cache.touch(path)
             return value
         except (ValueError, KeyError, TypeError):
             pass  # unreadable: recompute and replace
@@ -56,6 +61,7 @@ def oracle_arrival(cfg, fire) -> float:
     if key is not None:
         _MEMO[key] = value
         write_atomic(path, dumps({"arrival_s": value}) + "\n")
+        cache.prune(path.parent, "bound-*.json", BOUNDS_PER_FIRE * cache.keep_count(), what="route bounds")
     return value
 
 

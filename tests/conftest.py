@@ -1,11 +1,15 @@
 """Fixtures shared across the test tree: the repository root, the small arena and its fire."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
+# The tests keep their fire fields in the checkout (removed by `make clean`), not in the user's
+# cache folder; an explicit FIRENAV_CACHE wins.
+os.environ.setdefault("FIRENAV_CACHE", str(REPO_ROOT / ".cache" / "fire"))
 
 
 @pytest.fixture(scope="session")

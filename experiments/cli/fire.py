@@ -22,7 +22,7 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     p.add_argument("--wind", type=float, nargs=2, metavar=("U_EAST", "U_NORTH"), default=(0.0, 0.0),
                    help="wind vector (m/s), default 0 0")
-    p.add_argument("--cache-dir", type=Path, help="cache folder (default $FIRENAV_CACHE or .cache/fire)")
+    p.add_argument("--cache-dir", type=Path, help="cache folder (default: see `firenav config --show`)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=main)
 

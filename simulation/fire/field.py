@@ -9,7 +9,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import sys
 import zipfile
 from pathlib import Path
@@ -19,19 +18,14 @@ import numpy as np
 
 from simulation.fire import model
 from simulation.fire.model import FireParams
+from simulation import cache
 from simulation.files import atomic_path
 
-#: Bumped by hand for format changes; the model's source hash covers physics changes.
+#: Bumped by hand for changes of the file format (the model's numbers: ``model.FIRE_MODEL_VERSION``).
 FORMAT_VERSION = 1
 AMBIENT_C = 20.0
-
-
-def code_version() -> str:
-    """Hash of the fire code (model and storage) so a change of physics misses the cache."""
-    h = hashlib.sha256(str(FORMAT_VERSION).encode())
-    for mod in (model.__file__, __file__):
-        h.update(Path(mod).read_bytes())
-    return h.hexdigest()[:16]
+#: Cache files of computed fields: ``fire-<environment>-<key>.npz``.
+CACHE_PATTERN = "fire-*.npz"
 
 
 class FireField:
@@ -258,15 +252,17 @@ class FireField:
 
 
 def cache_key(env, params: FireParams, seed: int) -> str:
-    """SHA-256 over everything that determines the field: environment, parameters, seed, code."""
-    blob = json.dumps({"env": env.to_dict(), "params": params.to_dict(), "seed": int(seed), "code": code_version()},
-                      sort_keys=True)
+    """SHA-256 over what determines a computed field: the environment, the fire parameters, the
+    seed, the model's version (``model.FIRE_MODEL_VERSION``) and the file format."""
+    blob = json.dumps({"env": env.to_dict(), "params": params.to_dict(), "seed": int(seed),
+                       "model": model.FIRE_MODEL_VERSION, "format": FORMAT_VERSION}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
 def default_cache_dir() -> Path:
-    """$FIRENAV_CACHE, else ``.cache/fire`` under the current directory."""
-    return Path(os.environ.get("FIRENAV_CACHE") or Path.cwd() / ".cache" / "fire")
+    """The user cache folder (``simulation.cache.cache_root``): $FIRENAV_CACHE, else
+    $XDG_CACHE_HOME/firenav, else ~/.cache/firenav."""
+    return cache.cache_root()
 
 
 def cache_path(env, params: FireParams = FireParams(), seed: int = 0, cache_dir=None) -> Path:
@@ -310,15 +306,17 @@ def fire_for(env, params: FireParams = FireParams(), seed: int | None = None, ca
 
     ``seed``: the fire's seed (default ``params.seed``).
 
-    Cache key: hash of env.to_dict(), params, seed and code version. A file that is corrupt,
-    truncated or belongs to another key is recomputed and replaced. With ``params.source =
-    "fds:PATH"`` the field is FDS output imported from PATH instead (``simulation.fire.fds``),
-    read afresh on every call and not cached.
+    Cache key: ``cache_key``. A file that is corrupt, truncated or belongs to another key is
+    recomputed and replaced. A hit marks the file used; after storing a new field, all but the
+    ``cache.keep_count()`` most recently used fields in the folder are deleted (said on stderr).
+    With ``params.source = "fds:PATH"`` the field is FDS output imported from PATH instead
+    (``simulation.fire.fds``), read afresh on every call and not cached.
     """
     if params.source:
         from simulation.fire.fds import fire_from_source
 
         return fire_from_source(env, params)
+    keep = cache.keep_count()  # a bad setting fails before any work
     seed = params.seed if seed is None else seed
     path = cache_path(env, params, seed, cache_dir)
     key = cache_key(env, params, seed)
@@ -326,6 +324,7 @@ def fire_for(env, params: FireParams = FireParams(), seed: int | None = None, ca
         try:
             field = FireField.load(path)
             if field.meta.get("key") == key:
+                cache.touch(path)
                 return field
             reason = "key mismatch"
         except ValueError as exc:
@@ -335,6 +334,7 @@ def fire_for(env, params: FireParams = FireParams(), seed: int | None = None, ca
     field = compute_field(env, params, seed, progress)
     field.meta["key"] = key
     field.save(path)
+    cache.prune(path.parent, CACHE_PATTERN, keep, what="fire fields")
     return field
 
 

@@ -71,6 +71,11 @@ from scipy import ndimage
 STEFAN_BOLTZMANN_KW = 5.670374e-11  # kW / (m2 K4)
 G = 9.81  # m/s2
 K0 = 273.15
+#: Version of the fire's numbers: bump it by hand with any change that alters a field this module
+#: (or ``field.static_field``) computes. The fire cache is keyed on it, not on the source text, so
+#: a change of comments or layout reuses cached fires; ``tests/simulation/test_fire_cache.py``
+#: fails when a small fixed environment's field stops matching the digest recorded for it.
+FIRE_MODEL_VERSION = 2
 #: Salt mixed into the fire's random stream so it differs from every other stream of the project.
 FIRE_SEED_SALT = 0xF1BE_5EED
 #: Stored temperatures are uint16 codes of the excess over ambient in steps of this many K

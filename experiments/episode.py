@@ -16,8 +16,13 @@ shape of ``dm_control``'s ``control.Environment.step``):
    when news came in (a mote heard for the first time, a reading that crossed the safety
    threshold, the ring meeting danger), the planner reweights the roadmap with everything known
    and replans from the robot's current position. With no path the robot holds and retries.
-5. ``control``: the tracking controller sets the wheel speeds (zero while the plan says wait).
+5. ``control``: the tracking controller's twist goes to the wheels through ``drive`` (zero
+   while the plan says wait).
 6. ``step_physics``: MuJoCo advances one control period.
+
+Something else can drive the robot in place of the planner and tracker (``experiments.gym``
+does): call ``sense``, ``check_end`` and ``receive``, then ``drive(v, omega)`` and
+``step_physics``, each control period.
 
 Strategies (``run.strategy``): ``onboard`` (the ring alone), ``spatiotemporal`` and ``border``
 (the ring plus the network's queries), and two references that split each failure into its
@@ -350,7 +355,12 @@ class Episode:
                 v, w = self.tracker.command(self.world.pose(), self.dt)
             else:
                 v, w = 0.0, 0.0  # hold position and retry at the next replan
-            self.world.set_wheel_speeds(*self.tracker.wheel_speeds(v, w))
+            self.drive(v, w)
+
+    def drive(self, v: float, omega: float) -> None:
+        """Set the wheel servos for the twist (v m/s forward, omega rad/s), as the tracker does:
+        its wheel kinematics, with the wheels' acceleration limited over one control period."""
+        self.world.set_wheel_speeds(*self.tracker.wheel_speeds(v, omega, self.dt))
 
     def step_physics(self) -> None:
         """Advance MuJoCo one control period; an unstable simulation ends the episode."""

@@ -236,13 +236,14 @@ class PathTracker:
             return 0.0, 0.0
         return v, omega
 
-    def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
+    def wheel_speeds(self, v: float, omega: float, dt: float | None = None) -> tuple[float, float]:
         """(left, right) wheel speeds (rad/s) for the twist, rate-limited by max_wheel_accel over
-        the dt of the last ``command``; both wheels' changes share one scale factor."""
+        ``dt`` s (default: the dt of the last ``command``); both wheels' changes share one scale
+        factor."""
         half = 0.5 * self.wheel_separation * omega
         target = np.array([v - half, v + half]) / self.wheel_radius
         change = target - self._wheels
-        limit = self.gains.max_wheel_accel * self._dt
+        limit = self.gains.max_wheel_accel * (self._dt if dt is None else float(dt))
         biggest = float(np.abs(change).max())
         if biggest > limit:
             change *= limit / biggest

@@ -86,7 +86,7 @@ class EpisodeVideo:
     with fire time, strategy, range, messages so far and the robot's temperature. ``samples``:
     multisampling (0 = off, fastest in software; None keeps the model's 4x). ``codec``: as
     ``VideoWriter``'s; the one used is ``codec``. Progress bar on stderr (default: when it is a
-    terminal).
+    terminal). ``path`` None: no file, frames only through ``render_frame``.
     """
 
     def __init__(self, episode: EpisodeLike, path, fps: float = 15.0, speedup: float = EPISODE_SPEEDUP,
@@ -102,8 +102,11 @@ class EpisodeVideo:
         self.threshold_c = float(episode.cfg.run.safety_threshold)
         self.renderer = SceneRenderer(episode.world.physics.model.ptr, size, self.views, max_geom=8000,
                                       samples=samples)
+        self.writer = None
         try:
-            self.writer = VideoWriter(path, fps, (len(self.views) * self.renderer.width, self.renderer.height), codec)
+            if path is not None:
+                self.writer = VideoWriter(path, fps, (len(self.views) * self.renderer.width, self.renderer.height),
+                                          codec)
         except BaseException:
             self.renderer.close()
             raise
@@ -119,13 +122,13 @@ class EpisodeVideo:
         self._bar = progress_bar(sys.stderr.isatty() if progress is None else progress)
 
     @property
-    def path(self) -> Path:
-        return self.writer.path
+    def path(self) -> Path | None:
+        return None if self.writer is None else self.writer.path
 
     @property
-    def codec(self) -> str:
-        """The video's codec: 'h264' or 'mp4v'."""
-        return self.writer.codec
+    def codec(self) -> str | None:
+        """The video's codec: 'h264' or 'mp4v' (None without a file)."""
+        return None if self.writer is None else self.writer.codec
 
     def capture(self, episode: EpisodeLike, t: float) -> None:
         """Render a frame if fire time ``t`` (s) has reached the next frame time."""
@@ -135,7 +138,9 @@ class EpisodeVideo:
             return
         while self._next <= t + 1e-9:
             self._next += self.period
-        self.writer.write(self.render_frame(episode, t))
+        frame = self.render_frame(episode, t)
+        if self.writer is not None:
+            self.writer.write(frame)
         self.frames += 1
         if self._bar is not None:
             self._bar.update(1)
@@ -208,7 +213,9 @@ class EpisodeVideo:
             self._bar.close()
             self._bar = None
         try:
-            if sys.exc_info()[0] is not None or self.frames == 0:
+            if self.writer is None:
+                pass
+            elif sys.exc_info()[0] is not None or self.frames == 0:
                 self.writer.abort()
             else:
                 self.writer.close()

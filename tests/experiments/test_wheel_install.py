@@ -86,3 +86,19 @@ def test_demo_and_run_from_another_folder(installed):
     assert result["messages_sent"] > 0
     assert len(list(cache.glob("fire-paper-1-*.npz"))) == 1  # computed once, in the user cache folder
     assert sorted(p.name for p in work.iterdir()) == ["out"]  # nothing else written where it ran
+
+
+def test_gym_entry_point_from_the_wheel(installed):
+    """The installed metadata's ``gymnasium.envs`` entry point registers FireNav-v0, which runs."""
+    venv, env, work, _ = installed
+    probe = """
+import importlib.metadata as md, gymnasium
+(ep,) = [e for e in md.entry_points(group="gymnasium.envs") if e.dist.name == "firenav"]
+ep.load()()
+env = gymnasium.make("FireNav-v0", env_id=1, config={"run": {"end_time": 420.0}})
+obs, info = env.reset(seed=0)
+obs, reward, terminated, truncated, info = env.step([1.0, 0.0])
+print(ep.name, sorted(obs), round(info["t"], 3))
+"""
+    out = _run([venv / "bin" / "python", "-c", probe], work, env).stdout.split()
+    assert out[0] == "__root__" and out[-1] == "400.5"

@@ -10,7 +10,7 @@ import importlib
 import sys
 
 #: The benchmark areas, in the order they run (each a module of this package).
-AREAS = ("physics", "render", "fire", "ignition", "network", "planning", "episode", "sweep")
+AREAS = ("physics", "render", "fire", "ignition", "network", "planning", "episode", "gym", "sweep")
 
 
 def run_all(quick: bool = False, only: tuple[str, ...] = ()) -> dict[str, dict]:

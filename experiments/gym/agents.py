@@ -1,4 +1,4 @@
-"""Two reference agents for ``FireNav-v0``: callables observation -> action, with ``reset()``.
+"""Two reference agents for ``FireNav-v0``: callables observation -> action, with ``reset(motes_xy)``.
 
 ``RandomAgent`` samples the action space. ``HeuristicAgent`` drives toward the goal and steers
 away from heat. Pulled by the goal and pushed off by each mote within ``mote_reach`` m that the
@@ -29,8 +29,8 @@ class RandomAgent:
         self.space = action_space
         self.space.seed(seed)
 
-    def reset(self) -> None:
-        pass
+    def reset(self, motes_xy=None) -> None:
+        """Start an episode (nothing to forget)."""
 
     def __call__(self, obs) -> np.ndarray:
         return self.space.sample()

@@ -225,12 +225,13 @@ class PathTracker:
             return 0.0, 0.0
         return v, omega
 
-    def wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
+    def wheel_speeds(self, v: float, omega: float, dt: float | None = None) -> tuple[float, float]:
         """(left, right) wheel speeds (rad/s) for the twist, rate-limited by max_wheel_accel over
-        the dt of the last ``command``; both wheels' changes share one scale factor."""
+        ``dt`` s (default: the dt of the last ``command``); both wheels' changes share one scale
+        factor."""
         target = drive.wheel_speeds(v, omega, self.wheel_radius, self.wheel_separation)
         change = target - self._wheels
-        limit = self.gains.max_wheel_accel * self._dt
+        limit = self.gains.max_wheel_accel * (self._dt if dt is None else float(dt))
         biggest = float(np.abs(change).max())
         if biggest > limit:
             change *= limit / biggest

@@ -342,15 +342,16 @@ def _s_abstract_border_fraction(d: _Data) -> dict:
     rate = {k: _mean(d.v(*k, "success")) for k in cands}
     msgs = {k: _mean(d.v(*k, "messages")) or 0.0 for k in cands}
     best_k = max(cands, key=lambda k: (rate[k], -msgs[k]))
-    as_safe = [k for k in border if k == best_k or _fisher_p(d.v(*k, "success"), d.v(*best_k, "success"), "less") >= ALPHA]
-    pick = min(as_safe or border, key=lambda k: (msgs[k], -rate[k]))
+    # border-response at its best navigation (highest success; of those, the fewest messages)
+    pick = max(border, key=lambda k: (rate[k], -msgs[k]))
+    as_safe = pick == best_k or _fisher_p(d.v(*pick, "success"), d.v(*best_k, "success"), "less") >= ALPHA
     frac = msgs[pick] / _mean(glob) if _mean(glob) else math.nan
     small = frac <= SMALL_FRACTION
-    measured = (f"best success {rate[best_k]:.2f} ({LABEL[best_k[0]]} {_at(best_k[1])}); the cheapest border-response "
-                f"setting {'as safe as that' if as_safe else '(none as safe)'}: {_at(pick[1])}, success "
-                f"{rate[pick]:.2f}, {fmt(msgs[pick], 0)} messages passed = {100 * frac:.0f} % of global "
+    measured = (f"best success {rate[best_k]:.2f} ({LABEL[best_k[0]]} {_at(best_k[1])}); border-response at its best: "
+                f"{_at(pick[1])}, success {rate[pick]:.2f} ({'not significantly below' if as_safe else 'significantly below'} "
+                f"the best), {fmt(msgs[pick], 0)} messages passed = {100 * frac:.0f} % of global "
                 f"spatiotemporal's {fmt(_mean(glob), 0)} (small: at most {100 * SMALL_FRACTION:.0f} %)")
-    verdict = _verdict(bool(as_safe) and small, bool(as_safe) or frac < 1)
+    verdict = _verdict(as_safe and small, as_safe or frac < 1)
     reason = ("in-network processing keeps quiet motes' data local" if verdict == "agrees" else
               "as safe, but the quiet motes' liveness messages (needed so the robot does not plan them as dangerous "
               "under packet loss) keep the cost above a small fraction" if as_safe else

@@ -12,6 +12,7 @@ section        dataclass                                   owner
 ``controller`` :class:`simulation.controller.TrackingGains` the tracking controller
 ``fire``       :class:`simulation.fire.model.FireParams`   the fire model
 ``oracle``     :class:`planning.oracle.OracleConfig`       the space-time bound
+``policy``     :class:`planning.policies.PolicyConfig`     the wait and predictive policies
 =============  ==========================================  ======================
 
 It reads and writes TOML, takes ``section.key=value`` overrides (``--set``), and checks every
@@ -36,6 +37,11 @@ PAPER_STRATEGIES = ("onboard", *NETWORK_STRATEGIES)
 #: space and time, waiting allowed (``planning.oracle``).
 BOUND_STRATEGIES = ("ideal", "oracle")
 STRATEGIES = PAPER_STRATEGIES + BOUND_STRATEGIES
+#: How the robot plans on what it knows (``planning.policies``): ``paper`` (the paper's planner:
+#: the least-cost route on the latest readings), ``wait`` (wait somewhere cool while every route is
+#: too hot) and ``predictive`` (plan against the fire's predicted advance, waiting allowed).
+#: The oracle strategy plans on the true field whatever the policy.
+POLICIES = ("paper", "wait", "predictive")
 #: Strategies that issue no query, so the query range means nothing to them.
 RANGELESS = ("onboard", *BOUND_STRATEGIES)
 #: Fields of a section that are set from [run], not by the user, so each fact has one home:
@@ -43,6 +49,7 @@ RANGELESS = ("onboard", *BOUND_STRATEGIES)
 DERIVED = {
     "network": {"strategy": "strategy", "query_range": "query_range", "border_threshold": "safety_threshold"},
     "oracle": {"speed": "max_speed", "threshold": "safety_threshold"},
+    "policy": {"speed": "max_speed", "threshold": "safety_threshold"},
 }
 
 
@@ -80,10 +87,13 @@ class RunSection:
     max_speed: float = 0.333  # m/s, the paper's 20 m/min cap
     collision_margin: float = 0.2  # m kept between the robot's footprint and obstacles by the planner
     onboard_sensing: bool = True  # the 16-sensor ring (off for the real-robot arena, as in the paper)
+    policy: str = "paper"  # one of POLICIES; parameters in [policy]
 
     def validate(self) -> None:
         if self.strategy not in STRATEGIES:
             raise ValueError(f"run.strategy: must be one of {', '.join(STRATEGIES)}, got {self.strategy!r}")
+        if self.policy not in POLICIES:
+            raise ValueError(f"run.policy: must be one of {', '.join(POLICIES)}, got {self.policy!r}")
         if not (self.query_range > 0):
             raise ValueError(f"run.query_range: must be > 0 m (or 'global'), got {self.query_range}")
         if self.seed < 0:
@@ -130,6 +140,7 @@ def _section_types() -> dict[str, type]:
     from network.config import NetworkConfig
     from planning.oracle import OracleConfig
     from planning.planner import PlannerConfig
+    from planning.policies.config import PolicyConfig
     from planning.roadmap import RoadmapConfig
     from simulation.controller import TrackingGains
     from simulation.fire.model import FireParams
@@ -142,6 +153,7 @@ def _section_types() -> dict[str, type]:
         "controller": TrackingGains,
         "fire": FireParams,
         "oracle": OracleConfig,
+        "policy": PolicyConfig,
     }
 
 
@@ -156,6 +168,7 @@ class RunConfig:
     controller: typing.Any
     fire: typing.Any
     oracle: typing.Any
+    policy: typing.Any
 
     @classmethod
     def default(cls, **run_fields) -> "RunConfig":

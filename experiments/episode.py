@@ -25,6 +25,12 @@ cause: ``ideal`` (the paper's planner fed the true field at every mote site at e
 network) and ``oracle`` (``planning.oracle``: the true field in space and time, waiting allowed;
 the robot drives to the plan's next waiting point and holds there until the plan says go).
 
+Policies (``run.policy``, ``planning.policies``): how the robot plans on what it knows: ``paper``
+(the paper's planner), ``wait`` and ``predictive``; the planner gets each mote's reading time
+too (``update_motes(temps, status, times=...)``) when its ``update_motes`` takes ``times``. Time
+the plan holds the robot (a timed plan's waits) is counted in ``wait_s`` and does not count
+toward ``run.stall_timeout``.
+
 Why a run ended (``EpisodeResult.cause``, see ``CAUSES``): every replan records the chosen
 route's estimated peak (what the planner believed) and its true peak (the true field along the
 route at the times the robot would pass at its top speed); the route being driven when the base
@@ -43,6 +49,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import inspect
 import math
 import sys
 import time
@@ -120,6 +127,7 @@ class EpisodeResult:
     first_unsafe_estimated_peak_c: float | None  # the route then driven: its estimated peak
     first_unsafe_true_peak_c: float | None  # ... and its true peak
     replans_believed_safe_were_not: int  # replans whose route was estimated safe but truly hot
+    wait_s: float  # s the plan held the robot (the waits of timed plans)
     config: dict
 
     def to_dict(self) -> dict:
@@ -152,6 +160,7 @@ class _Progress:
     no_path: int = 0
     contacts: int = 0
     min_goal_dist: float = math.inf
+    wait_s: float = 0.0
 
 
 class Episode:
@@ -161,7 +170,7 @@ class Episode:
         """``bound``: ask the oracle (cached per set-up) whether a safe route existed at all, for
         the result's ``cause``; False skips it (``safe_route_existed`` is then None)."""
         from planning.oracle import SpaceTimeOracle
-        from planning.planner import TemperaturePlanner
+        from planning.policies import make_planner
         from planning.roadmap import Roadmap
         from simulation.controller import PathTracker
         from simulation.fire.field import fire_for
@@ -181,8 +190,10 @@ class Episode:
         if run.strategy == "oracle":
             self.planner = SpaceTimeOracle(self.fire, self.collision, self.env.goal, cfg.oracle, t_start=run.start_time)
         else:
-            self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes,
-                                              cfg.planner)
+            ignition = (*self.env.ignition, 0.0) if cfg.policy.know_ignition else None
+            self.planner = make_planner(run.policy, self.roadmap, self.collision, np.asarray(self.env.goal),
+                                        self.motes, cfg.planner, cfg.policy, ignition=ignition)
+        self._pass_times = "times" in inspect.signature(self.planner.update_motes).parameters
         gains = dataclasses.replace(cfg.controller, max_speed=min(cfg.controller.max_speed, run.max_speed))
         self.tracker = PathTracker(gains, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
@@ -305,11 +316,12 @@ class Episode:
         run, p = self.cfg.run, self.progress
         p.urgent = False
         if self.view is not None:  # statuses age (quiet -> missing) even without new messages
-            self.planner.update_motes(*self.view.arrays(p.t))
+            self._update_motes(*self.view.arrays(p.t), self.view.reading_time)
         elif run.strategy == "ideal":  # the true field at every mote site, no network
             from planning.danger import KNOWN
 
-            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.full(len(self.motes), KNOWN))
+            n = len(self.motes)
+            self._update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.full(n, KNOWN), np.full(n, p.t))
         plan = self.planner.plan(xy, p.t)
         p.replans += 1
         p.last_replan = p.t
@@ -317,7 +329,8 @@ class Episode:
             plan = dataclasses.replace(plan, found=False, reason="every route too hot")
         self.plan = plan
         if plan.found:
-            true_peak = plan.max_temperature if plan.depart is not None else self.true_peak(plan.path)
+            oracle = run.strategy == "oracle"  # its plans carry their true peak
+            true_peak = plan.max_temperature if oracle else self.true_peak(plan.path, plan.depart)
             p.route_peaks = (plan.max_temperature, true_peak)
             self.path = plan.path if plan.depart is None else self._timed_path(plan.path)
             self.tracker.set_path(self.path)
@@ -326,15 +339,27 @@ class Episode:
             p.no_path += 1
         self._replans.append((p.t, plan.found, *p.route_peaks))
 
-    def true_peak(self, path) -> float:
+    def _update_motes(self, temps, status, times) -> None:
+        if self._pass_times:
+            self.planner.update_motes(temps, status, times=np.array(times, float))
+        else:
+            self.planner.update_motes(temps, status)
+
+    def true_peak(self, path, depart=None) -> float:
         """The hottest true temperature (degC) along ``path`` (m) for a robot leaving now at its
-        top speed: each point read at the time it would be passed."""
+        top speed: each point read at the time it would be passed. With ``depart`` (a timed
+        plan's fire times, s) it holds at the start until depart[0] and at each repeated waypoint
+        until the repeat's depart, read every PEAK_SPACING_M / max_speed s while it holds."""
         path = np.asarray(path, float).reshape(-1, 2)
-        seg = np.hypot(*np.diff(path, axis=0).T)
-        s = np.concatenate([[0.0], np.cumsum(seg)])
-        along = np.arange(0.0, s[-1] + PEAK_SPACING_M, PEAK_SPACING_M).clip(max=s[-1])
-        pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
-        times = self.t + along / self.cfg.run.max_speed
+        v = self.cfg.run.max_speed
+        if depart is None:
+            seg = np.hypot(*np.diff(path, axis=0).T)
+            s = np.concatenate([[0.0], np.cumsum(seg)])
+            along = np.arange(0.0, s[-1] + PEAK_SPACING_M, PEAK_SPACING_M).clip(max=s[-1])
+            pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
+            times = self.t + along / v
+        else:
+            pts, times = _timed_points(path, np.asarray(depart, float), self.t, v)
         return float(self.fire.sample_along(pts, times).max())
 
     def _timed_path(self, path: np.ndarray) -> np.ndarray:
@@ -349,7 +374,7 @@ class Episode:
 
     @property
     def waiting(self) -> bool:
-        """Whether the current plan says to wait where the robot is (oracle plans only)."""
+        """Whether the current plan says to wait where the robot is (timed plans only)."""
         plan = self.plan
         return plan is not None and plan.found and plan.depart is not None and plan.depart[0] > self.t + 1e-6
 
@@ -360,6 +385,9 @@ class Episode:
                 v, w = self.tracker.command(self.world.pose(), self.dt)
             else:
                 v, w = 0.0, 0.0  # hold position and retry at the next replan
+                if self.waiting:  # the plan holds the robot on purpose: not a stall
+                    self.progress.wait_s += self.dt
+                    self.progress.best_t += self.dt
             self.world.set_wheel_speeds(*self.tracker.wheel_speeds(v, w))
 
     def step_physics(self) -> None:
@@ -481,6 +509,7 @@ class Episode:
             first_unsafe_estimated_peak_c=None if unsafe is None else _round(unsafe[1]),
             first_unsafe_true_peak_c=None if unsafe is None else _round(unsafe[2]),
             replans_believed_safe_were_not=fooled,
+            wait_s=round(p.wait_s, 6),
             config=self.cfg.to_dict(),
         )
 
@@ -497,6 +526,36 @@ def collision_world(cfg: RunConfig, env):
 def _round(v: float) -> float:
     """Six decimals for finite values (results stay short and byte-stable); inf and NaN as they are."""
     return round(float(v), 6) if math.isfinite(v) else float(v)
+
+
+def _timed_points(path, depart, t0: float, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points (N, 2) m and fire times (N,) s of a robot on a timed path from fire time t0 at
+    ``speed`` (m/s): it holds at path[0] until depart[0] and on each zero-length step i -> i + 1
+    until depart[i + 1], read every PEAK_SPACING_M / speed s while it holds."""
+    pts, times = [path[:1]], [np.array([t0])]
+    t = t0
+    hold_dt = PEAK_SPACING_M / speed
+
+    def hold(p, until):
+        nonlocal t
+        if until > t:
+            ts = np.append(np.arange(t + hold_dt, until, hold_dt), until)
+            pts.append(np.repeat(p[None], len(ts), axis=0))
+            times.append(ts)
+            t = until
+
+    hold(path[0], depart[0])
+    for i in range(len(path) - 1):
+        a, b = path[i], path[i + 1]
+        length = float(np.hypot(*(b - a)))
+        if length < 1e-9:
+            hold(a, depart[i + 1])
+            continue
+        along = np.append(np.arange(PEAK_SPACING_M, length, PEAK_SPACING_M), length)
+        pts.append(a + (along / length)[:, None] * (b - a))
+        times.append(t + along / speed)
+        t += length / speed
+    return np.vstack(pts), np.concatenate(times)
 
 
 def _to_next_wait(path: np.ndarray) -> np.ndarray:

@@ -321,7 +321,7 @@ class SpaceTimeOracle:
         return int(self.arrival_steps.nbytes + self._safe_bits.nbytes + sum(m[2].nbytes for m in self._moves))
 
     # ------------------------------------------------------------- readings (none needed)
-    def update_motes(self, temps, status) -> None:
+    def update_motes(self, temps, status, times=None) -> None:
         """No-op: the oracle plans on the true field."""
 
     def add_onboard(self, positions, temps, t: float) -> None:

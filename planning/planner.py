@@ -129,8 +129,9 @@ class TemperaturePlanner:
         self._site_tree: cKDTree | None = None
 
     # ------------------------------------------------------------- readings
-    def update_motes(self, temps, status) -> None:
-        """Latest reading (degC) and status (UNKNOWN=0, KNOWN=1, MISSING=2) of every mote.
+    def update_motes(self, temps, status, times=None) -> None:
+        """Latest reading (degC) and status (UNKNOWN=0, KNOWN=1, MISSING=2) of every mote;
+        ``times`` (the readings' times, s) are accepted for the interface and not used.
 
         KNOWN motes count with their reading, MISSING ones as a reading at
         ``missing_temperature`` (so points covered only by missing motes take that value),

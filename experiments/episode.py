@@ -359,7 +359,9 @@ class Episode:
             pts = np.column_stack([np.interp(along, s, path[:, 0]), np.interp(along, s, path[:, 1])])
             times = self.t + along / v
         else:
-            pts, times = _timed_points(path, np.asarray(depart, float), self.t, v)
+            from planning.policies.schedule import robot_schedule
+
+            pts, times = robot_schedule(path, depart, self.t, v, PEAK_SPACING_M)
         return float(self.fire.sample_along(pts, times).max())
 
     def _timed_path(self, path: np.ndarray) -> np.ndarray:
@@ -526,36 +528,6 @@ def collision_world(cfg: RunConfig, env):
 def _round(v: float) -> float:
     """Six decimals for finite values (results stay short and byte-stable); inf and NaN as they are."""
     return round(float(v), 6) if math.isfinite(v) else float(v)
-
-
-def _timed_points(path, depart, t0: float, speed: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points (N, 2) m and fire times (N,) s of a robot on a timed path from fire time t0 at
-    ``speed`` (m/s): it holds at path[0] until depart[0] and on each zero-length step i -> i + 1
-    until depart[i + 1], read every PEAK_SPACING_M / speed s while it holds."""
-    pts, times = [path[:1]], [np.array([t0])]
-    t = t0
-    hold_dt = PEAK_SPACING_M / speed
-
-    def hold(p, until):
-        nonlocal t
-        if until > t:
-            ts = np.append(np.arange(t + hold_dt, until, hold_dt), until)
-            pts.append(np.repeat(p[None], len(ts), axis=0))
-            times.append(ts)
-            t = until
-
-    hold(path[0], depart[0])
-    for i in range(len(path) - 1):
-        a, b = path[i], path[i + 1]
-        length = float(np.hypot(*(b - a)))
-        if length < 1e-9:
-            hold(a, depart[i + 1])
-            continue
-        along = np.append(np.arange(PEAK_SPACING_M, length, PEAK_SPACING_M), length)
-        pts.append(a + (along / length)[:, None] * (b - a))
-        times.append(t + along / speed)
-        t += length / speed
-    return np.vstack(pts), np.concatenate(times)
 
 
 def _to_next_wait(path: np.ndarray) -> np.ndarray:

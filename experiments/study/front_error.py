@@ -5,7 +5,8 @@ site every ``period`` s; a mote reading at or above ``destroy_c`` is destroyed, 
 on, as in the network), from fire time 0. At each evaluation time (every ``every`` s from
 ``t_from`` to ``t_to``) every mote that is still cool and whose true arrival (first frame at or
 above the threshold) falls within the next ``horizon`` s is scored: predicted minus true arrival
-(s; negative = predicted early, the safe side). Crossed motes are scored on their burn-out:
+(s; negative = predicted early, the safe side; a mote predicted never to be reached is counted
+apart). Crossed motes are scored on their burn-out:
 predicted minus true time (the first frame back below the threshold).
 
 ``python -m experiments.study.front_error 0-9`` prints the error quantiles per environment set.
@@ -39,13 +40,14 @@ def true_times(fire, motes, threshold: float) -> tuple[np.ndarray, np.ndarray]:
 def errors(fire, motes, threshold: float = 70.0, front_speed: float = 0.05, burn_s: float = 400.0,
            period: float = 2.0, destroy_c: float = 150.0, t_from: float = 400.0, t_to: float = 1600.0,
            every: float = 50.0, horizon: float = 600.0) -> dict:
-    """{"arrival": errors (s), "lead": their lead times (s), "burnout": errors (s)} on one fire."""
+    """{"arrival": errors (s), "lead": their lead times (s), "burnout": errors (s), "missed": lead
+    times (s) of the arrivals predicted never} on one fire."""
     true_in, true_out = true_times(fire, motes, threshold)
     model = FrontModel(motes, threshold, front_speed, burn_s)
     dead = np.zeros(len(motes), bool)
     temps = np.full(len(motes), math.nan)
     times = np.full(len(motes), -math.inf)
-    arr, lead, burn = [], [], []
+    arr, lead, burn, missed = [], [], [], []
     scored_out = np.zeros(len(motes), bool)
     t_eval = t_from
     for t in np.arange(0.0, t_to + 1e-9, period):
@@ -58,13 +60,16 @@ def errors(fire, motes, threshold: float = 70.0, front_speed: float = 0.05, burn
         if t + 1e-9 >= t_eval:
             t_eval += every
             arrive, out = model.schedule(float(t))
-            due = ~model.crossed & (true_in > t) & (true_in <= t + horizon) & np.isfinite(arrive)
+            due = ~model.crossed & (true_in > t) & (true_in <= t + horizon)
+            missed.extend((true_in[due & ~np.isfinite(arrive)] - t).tolist())
+            due &= np.isfinite(arrive)
             arr.extend((arrive[due] - true_in[due]).tolist())
             lead.extend((true_in[due] - t).tolist())
             done = model.crossed & ~scored_out & np.isfinite(true_out) & (true_out > t)
             burn.extend((out[done] - true_out[done]).tolist())
             scored_out |= done
-    return {"arrival": np.asarray(arr), "lead": np.asarray(lead), "burnout": np.asarray(burn)}
+    return {"arrival": np.asarray(arr), "lead": np.asarray(lead), "burnout": np.asarray(burn),
+            "missed": np.asarray(missed)}
 
 
 def summary(values) -> str:
@@ -83,7 +88,7 @@ def main(argv=None) -> int:
 
     argv = sys.argv[1:] if argv is None else argv
     envs = parse_envs(argv[0] if argv else "0-9")
-    pooled = {"arrival": [], "lead": [], "burnout": []}
+    pooled = {"arrival": [], "lead": [], "burnout": [], "missed": []}
     for e in envs:
         env = by_name(e)
         r = errors(fire_for(env, progress=False), env.mote_array())
@@ -94,7 +99,9 @@ def main(argv=None) -> int:
     a = np.asarray(pooled["arrival"])
     for lo, hi in ((0, 120), (120, 300), (300, 600)):
         sel = (lead > lo) & (lead <= hi)
-        print(f"arrival, {lo}-{hi} s ahead: {summary(a[sel])}")
+        miss = np.asarray(pooled["missed"])
+        n_miss = int(((miss > lo) & (miss <= hi)).sum())
+        print(f"arrival, {lo}-{hi} s ahead: {summary(a[sel])}; predicted never: {n_miss}")
     print(f"burn-out: {summary(pooled['burnout'])}")
     return 0
 

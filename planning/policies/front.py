@@ -55,7 +55,8 @@ MIN_SAMPLES = 3
 MIN_SPEED, MAX_SPEED = 0.005, 2.0
 #: A site reading T degC (first row) is not reached by the front sooner than this (s, second
 #: row, linear between): the 10th percentile of the time to arrival of mote sites at that
-#: temperature, over the fires of environments 10..14 (pre-heating rises as the front nears).
+#: temperature, over the fires of environments 10..14 (pre-heating rises as the front nears; a
+#: front much faster than those fires' would be predicted late).
 LEAD_TABLE = (np.array([21.0, 23.5, 27.5, 32.5, 37.5, 45.0, 55.0, 65.0, 70.0]),
               np.array([422.0, 250.0, 164.0, 114.0, 88.0, 54.0, 26.0, 4.0, 0.0]))
 #: Percentile of the observed hot spells taken as the burn duration (above the median: a site
@@ -172,12 +173,10 @@ class FrontModel:
         cool = ~self.crossed
         src = np.flatnonzero(self.crossed)
         if len(src) and cool.any():
-            t_src = self.t_hot[src][None, :]
-            travel = self._dist[np.ix_(cool, src)] / v[src][None, :]
-            eta = (t_src + travel).min(axis=1)
+            eta = (self.t_hot[src][None, :] + self._dist[np.ix_(cool, src)] / v[src][None, :]).min(axis=1)
             last = self.last_time[cool]
-            lead = np.interp(self.last_temp[cool], *LEAD_TABLE)  # no sooner after a reading this cool
-            out[cool] = np.where(np.isfinite(last), np.maximum(eta, last + np.nan_to_num(lead)), eta)
+            lead = np.interp(np.nan_to_num(self.last_temp[cool], nan=np.inf), *LEAD_TABLE)  # its last reading's
+            out[cool] = np.where(np.isfinite(last), np.maximum(eta, last + lead), eta)
         else:
             out[cool] = math.inf
         return out

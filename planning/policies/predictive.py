@@ -133,18 +133,25 @@ class PredictivePlanner:
         self._temps = np.full(m, np.nan)
         self._status = np.zeros(m, np.int8)
         self._times: np.ndarray | None = None
+        self._now = -math.inf  # the latest fire time (s) of a plan call
         self.last_prediction: tuple[np.ndarray, np.ndarray] | None = None  # (arrival, burn-out) s per mote
         self.late_s = p.burn_s  # s past the horizon of the late field (the burn duration)
         self.refuge = Refuge(self.paper, p)
 
     # ------------------------------------------------------------- readings
     def update_motes(self, temps, status, times=None) -> None:
-        """Latest reading (degC), status and, optionally, reading time (s) of every mote; without
-        times, a reading is taken as read at the next ``plan`` call's time."""
+        """Latest reading (degC), status and, optionally, reading time (s) of every mote; the front
+        model keeps their history. Without times, a reading is taken as read at the next
+        ``plan`` call's time (and only the readings at plan calls are kept)."""
         self.paper.update_motes(temps, status)
         self._temps = np.asarray(temps, float).reshape(-1).copy()
         self._status = np.asarray(status).reshape(-1).copy()
         self._times = None if times is None else np.asarray(times, float).reshape(-1).copy()
+        if self._times is not None:
+            heard = self._times[np.isfinite(self._times)]
+            now = max(float(heard.max()) if len(heard) else -math.inf, self._now)
+            if math.isfinite(now):
+                self.front.observe(self._temps, self._status, self._times, now)
 
     def add_onboard(self, positions, temps, t: float) -> None:
         """Ring readings (positions (16, 2) m, temps (16,) degC) at time t (s)."""
@@ -160,10 +167,11 @@ class PredictivePlanner:
         phase (sensors as ``paper.sensors()``: motes, then remembered ring sites), then at the
         horizon and one burn duration (``late_s``) after it."""
         c = self.config
-        times = self._times
-        if times is None:
-            times = np.where(np.isfinite(self._temps), float(t), -np.inf)
-        self.front.observe(self._temps, self._status, times, t)
+        self._now = max(self._now, float(t))
+        if self._times is None:
+            self.front.observe(self._temps, self._status, np.where(np.isfinite(self._temps), float(t), -np.inf), t)
+        else:
+            self.front.observe(self._temps, self._status, self._times, t)  # motes first seen missing now
         arrive, out = self.front.schedule(t)
         self.last_prediction = (arrive, out)
         self.late_s = self.front.burn_duration()

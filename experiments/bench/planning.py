@@ -9,6 +9,12 @@ start connection and path), which sum to one ``plan`` call. Two workloads: every
 changes at every replan ("all"), or five motes' do ("few", as between two replans of an episode).
 On the 10,000-node roadmap the loop would take minutes, so the costs are checked against a
 planner built from scratch on the same readings instead.
+
+The predictive policy's replan (``planning.policies.PredictivePlanner``: front model, predicted
+edge temperatures per phase, the space-time search) is timed on the 100-node roadmap beside the
+paper's planner on the same inputs: a fire spreading from the centre at 0.06 m/s that burns each
+place for 450 s (motes above 150 degC are destroyed: MISSING from then on), read by every mote
+every 2 s, and the ring's readings as the robot crosses.
 """
 from __future__ import annotations
 
@@ -21,6 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from planning import KNOWN, MISSING, CollisionWorld, PlannerConfig, Roadmap, RoadmapConfig, TemperaturePlanner
+from planning.policies import PolicyConfig, PredictivePlanner
 from planning.danger import point_temperatures
 from planning.search import shortest_path
 from planning.weights import edge_points, edge_weights
@@ -130,6 +137,43 @@ def _replan_case(world, env, rm: Roadmap, n_fast: int, n_slow: int, label: str, 
     return out
 
 
+def _fire_workload(env, n: int):
+    """(mote temps, statuses, times, ring readings, position, fire time) per replan: a fire front
+    from the arena's centre at 0.06 m/s, burning 450 s, pre-heating ahead and behind; from 400 s."""
+    motes = env.mote_array()
+    dead = np.zeros(len(motes), bool)
+    r = np.hypot(*(motes - 50.0).T)
+    heading = np.subtract(env.goal, env.start) / np.hypot(*np.subtract(env.goal, env.start))
+    for step in range(n):
+        t = 400.0 + 2.0 * step
+        front, tail = 0.06 * t, 0.06 * (t - 450.0)
+        d = np.maximum(np.maximum(tail - r, r - front), 0.0)
+        temps = np.where(d == 0.0, 400.0, 20.0 + 50.0 * np.exp(-d / 8.0))
+        dead |= temps >= 150.0
+        status = np.where(dead, MISSING, KNOWN).astype(np.int8)
+        p = np.asarray(env.start) + step * 0.66 * heading
+        yield temps, status, np.full(len(motes), t), (p + RING, np.full(16, 21.0), t), p, t
+
+
+def _predictive_case(world, env, rm: Roadmap, n: int) -> dict:
+    """Median replan (ms) of the predictive planner and of the paper's on the same inputs."""
+    pred = PredictivePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig(), PolicyConfig())
+    paper = TemperaturePlanner(rm, world, env.goal, env.mote_array(), PlannerConfig())
+    t_pred, t_paper = [], []
+    for temps, status, times, ring, p, t in tqdm(_fire_workload(env, n), total=n, desc="replan predictive",
+                                                 file=sys.stderr, leave=False):
+        for pl, out in ((pred, t_pred), (paper, t_paper)):
+            t0 = time.perf_counter()
+            pl.update_motes(temps, status, times)
+            pl.add_onboard(*ring)
+            pl.plan(p, t)
+            out.append(time.perf_counter() - t0)
+    f, g = float(np.median(t_pred)), float(np.median(t_paper))
+    return {"replan_100_full_predictive_median_ms": 1e3 * f, "replan_100_full_predictive_paper_median_ms": 1e3 * g,
+            "replan_100_full_predictive_over_paper": f / g,
+            "replan_100_full_predictive_edges": float(len(pred.edges))}
+
+
 def _top(prof: cProfile.Profile, n_calls: int, n: int = 5) -> str:
     """The n functions with the most own time, as 'name ms-per-replan' (profiled time)."""
     stats = pstats.Stats(prof).stats
@@ -152,6 +196,7 @@ def run(quick: bool = False) -> dict[str, float | str]:
     n_fast = 20 if quick else 100
     full = Roadmap.build(world, RoadmapConfig(n_nodes=100, seed=0))
     out.update(_replan_case(world, env, full, n_fast, 2 if quick else 5, "100_full", profile=0 if quick else 30))
+    out.update(_predictive_case(world, env, full, 30 if quick else 150))
     knn = Roadmap.build(world, RoadmapConfig(n_nodes=1000, connection="knn", seed=0))
     out.update(_replan_case(world, env, knn, n_fast, 1 if quick else 3, "1000_knn"))
     if not quick:

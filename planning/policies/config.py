@@ -36,6 +36,10 @@ class PolicyConfig:
     unsafe_cost: the predictive search's extra weight for an edge estimated at or above the
         threshold while the robot would be on it (weight units; 1000, more than waiting the whole
         horizon costs, so heat predicted to pass within the horizon is waited out).
+    trust: how far ahead (s) a predicted temperature at or above the threshold forbids a route
+        (``unsafe_cost``) and sends the robot to a refuge; further ahead it costs the paper's
+        weight only (the prediction is early: a median of 9 s at up to two minutes ahead, 70 s at
+        two to five, 210 s beyond, on environments 0..9).
     front_speed: the front speed (m/s) assumed until the motes' crossings measure it (the median
         over the fires of environments 10..14 is 0.06 m/s).
     burn_s: how long (s) a site is assumed to burn until hot spells have been observed (the
@@ -56,6 +60,7 @@ class PolicyConfig:
     horizon: float = 600.0
     wait_cost: float = 0.333
     unsafe_cost: float = 1000.0
+    trust: float = 120.0
     front_speed: float = 0.06
     burn_s: float = 450.0
     know_ignition: bool = True
@@ -82,7 +87,7 @@ class PolicyConfig:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
         if not number("max_wait", allow_inf=True) > 0:
             raise ValueError(f"max_wait must be > 0 s (or inf), got {self.max_wait!r}")
-        for name in ("margin", "wait_cost", "unsafe_cost"):
+        for name in ("margin", "wait_cost", "unsafe_cost", "trust"):
             if not number(name) >= 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if self.horizon < self.phase or self.phase < self.time_step:

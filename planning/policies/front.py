@@ -68,7 +68,9 @@ class FrontModel:
     """Reading history per mote -> crossing times, front speed, predicted arrival and burn-out.
 
     positions (M, 2) m; threshold degC; front_speed (m/s) and burn_s (s): the priors;
-    neighbour_m: distance (m) within which two motes count as neighbours for the speed estimate.
+    neighbour_m: distance (m) within which two motes count as neighbours for the speed estimate;
+    ignition: (x m, y m, t s) where and when the fire started, if known (it dates the
+    destruction of motes never heard).
     """
 
     def __init__(self, positions, threshold: float, front_speed: float, burn_s: float, neighbour_m: float = 15.0,

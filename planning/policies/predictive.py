@@ -2,31 +2,41 @@
 
 Prediction. ``planning.policies.front.FrontModel`` turns each mote's reading history into a
 predicted arrival and burn-out time. The paper's danger estimate (``planning.danger``: the mean
-of the covering sensors' values) is then evaluated on *predicted* sensor values over phases of
-``phase`` s from now up to the ``horizon`` (and, held, beyond it). In a phase, a mote predicted
-to burn at any time in it counts as ``missing_temperature`` (the value the estimate gives a mote
-the fire destroyed) or its own hotter reading, a mote predicted to have burnt out before it
-starts counts as ``ambient``, and any other mote keeps what the paper's planner gives it (its
-latest reading, the missing value, or nothing if never heard). A remembered ring reading follows
-the predicted state of its nearest mote the same way (a cool reading of a place the front has
-reached since is stale), and is kept as read otherwise.
+of the covering sensors' values) is then evaluated on *predicted* sensor values over phases from
+now to the ``horizon`` (the first two ``phase`` s long, the next two twice that, and so on, as the
+prediction's error grows with lead time), at the horizon, and one burn duration after it. In a
+phase, a mote predicted to burn at any time in it counts as ``missing_temperature`` (the value
+the estimate gives a mote the fire destroyed) or its own hotter reading, a mote predicted to have
+burnt out before it starts counts as ``ambient``, and any other mote keeps what the paper's
+planner gives it (its latest reading, the missing value, or nothing if never heard). A
+remembered ring reading follows the predicted state of its nearest mote the same way (a cool
+reading of a place the front has reached since is stale) and is kept as read otherwise.
+
+Graph. The roadmap's edges no longer than ``max_edge`` (each node keeps its ``MIN_DEGREE``
+shortest): an edge's temperature is its hottest over the whole time the robot is on it, so on a
+long edge heat at one end would condemn the other; shorter edges also make the search fast.
 
 Time-dependent costs. Decisions are taken every ``time_step`` s (step k at t_k = t + k dt).
 Driving edge e (length L) from a node at step k takes s_e = round(L / (v dt)) >= 1 steps and
-costs the paper's weight w_dist L + w_temp T, plus ``unsafe_cost`` when T is at or above the
-threshold, with T the hottest estimate the edge has in any phase that steps k - 1 .. k + s_e + 1
-touch: the temperature it will have while the robot is on it, with a step of slack each side
-(steps are rounded, and a robot that arrives early at a node drives on). Waiting one step at a node costs ``wait_cost`` dt and is allowed only where the
-node's estimate stays below ``threshold - margin``. When nothing is predicted to change, waiting
-never pays and the plan is the paper's.
+costs the paper's weight w_dist L + w_temp T, with T the hottest estimate the edge has in any
+phase that steps k - 1 .. k + s_e + 1 touch: the temperature it will have while the robot is on
+it, with a step of slack each side (steps are rounded, and a robot that arrives early at a node
+drives on); plus ``unsafe_cost`` when T is at or above the threshold and the robot would leave
+within ``trust`` s (further ahead the prediction is too early too often to forbid a route). Waiting one step at a
+node costs ``wait_cost`` dt and is allowed only where the node's estimate stays below
+``threshold - margin``.
 
 Search. A backward dynamic programme over the steps (as ``planning.oracle`` does on its grid, here
-on the roadmap): V_K(n) is the cost-to-go on the field held beyond the horizon (one Dijkstra to
-the goal), and V_k(n) = min(wait_cost dt + V_{k+1}(n) if waiting is allowed, min over edges
-(n, m) of c_e(k) + V_{min(k + s_e, K)}(m)), all edges of a step at once in numpy. The robot's
-position connects to the roadmap as in the paper (straight, swept edges, the cheapest free one),
-and may wait where it is first. The plan is read off the argmin: a repeated waypoint is a wait,
-and ``depart`` gives the fire time to leave each waypoint (``PlanResult``).
+on the roadmap): V_K(n), past the horizon, is the cheaper of driving on the field at the horizon
+and waiting one burn duration (where that is safe) then driving on the field after it (one
+Dijkstra to the goal each); V_k(n) = min(wait_cost dt + V_{k+1}(n) if waiting is allowed, min over
+edges (n, m) of c_e(k) + V_{min(k + s_e, K)}(m)), all edges of a step at once in numpy. The
+robot's position connects to the nodes within ``max_edge`` (at least the ``MIN_START`` nearest)
+by straight, swept edges, and may wait where it is first. The plan is read off the argmin: a
+repeated waypoint is a wait, and ``depart`` gives the fire time to leave each waypoint
+(``PlanResult``). When even that plan is predicted at or above the threshold within ``trust`` s,
+the robot waits at a refuge instead (``planning.policies.wait.Refuge``, its patience and
+reasons): the reachable node predicted to stay safe the longest (``_refuge``).
 
 Units: m, s, degC. No access to the true field: readings, reading times and the on-board memory.
 """
@@ -35,6 +45,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from planning.collision import CollisionWorld
@@ -94,7 +106,8 @@ def _phase_bounds(phase: float, dt: float, n_steps: int) -> np.ndarray:
 class PredictivePlanner:
     """The predictive policy behind the planner interface (``update_motes``, ``add_onboard``,
     ``plan``); see the module docstring. ``paper`` (the paper's planner) holds the roadmap, the
-    goal connection and the on-board memory, and answers when no timed plan can be made."""
+    goal connection and the on-board memory, and answers when no timed plan can be made.
+    ignition: (x m, y m, t s) where and when the fire started, if known (``FrontModel``)."""
 
     def __init__(self, roadmap: Roadmap, collision: CollisionWorld, goal, mote_positions,
                  config: PlannerConfig = PlannerConfig(), policy: PolicyConfig = PolicyConfig(), ignition=None):
@@ -125,6 +138,7 @@ class PredictivePlanner:
         self._edge = np.concatenate([np.arange(len(self.edges))] * 2)[order]
         self._edge_steps = np.maximum(1, np.rint(self.lengths / (p.speed * p.time_step))).astype(np.int64)
         self._steps = self._edge_steps[self._edge]
+        self._near = np.arange(K) * p.time_step < p.trust  # steps within ``trust`` s of now
         self._arrive_flat = np.minimum(np.arange(K)[:, None] + self._steps[None, :], K) * n + self._dst[None, :]
         self._has_out = np.bincount(self._src, minlength=n) > 0
         self._ptr = np.searchsorted(self._src, np.arange(n))[self._has_out]
@@ -257,14 +271,14 @@ class PredictivePlanner:
         tw = self._windows(series)  # (K, E)
         V = np.empty((K + 1, n))
         P = self.n_phases
-        cost_go, next_go = self._search.to_target(self._weights(self.lengths, series[P]), pl.goal_index)
-        cost_late, next_late = self._search.to_target(self._weights(self.lengths, series[P + 1]), pl.goal_index)
+        cost_go, next_go = self._search.to_target(self._weights(self.lengths, series[P], False), pl.goal_index)
+        cost_late, next_late = self._search.to_target(self._weights(self.lengths, series[P + 1], False), pl.goal_index)
         late_ok = np.maximum(node_t[P], node_t[P + 1]) < p.safe_below
         late = np.where(late_ok, p.wait_cost * self.late_s + cost_late, _INF)
         V[K] = np.minimum(cost_go, late)
         go_late = late < cost_go  # past the horizon: wait a burn duration there first
         wait_w = p.wait_cost * dt
-        move = self._weights(self.lengths[None, :], tw)[:, self._edge]  # (K, 2E) edge costs
+        move = self._weights(self.lengths[None, :], tw, self._near[:, None])[:, self._edge]  # (K, 2E) edge costs
         flat = V.reshape(-1)
         has_out = self._has_out
         wait_k = np.where(wait_ok, wait_w, _INF)  # (K, N)
@@ -278,6 +292,7 @@ class PredictivePlanner:
         if start is None:
             return pl.plan(xy, t)
         j, k0, k1, cost, peak = start
+        near = peak if self._near[min(k0, K - 1)] else -_INF  # the hottest the robot meets within ``trust`` s
         tk = t + dt * np.arange(K + 1)
         waypoints = [(xy, tk[k0], n)]
         u, k = j, k1
@@ -307,6 +322,8 @@ class PredictivePlanner:
             arrived = k
             while k < K and wait_ok[k, u] and wait_w + V[k + 1, u] < (move[k, lo:hi].min() if hi > lo else _INF):
                 peak = max(peak, float(node_t[ph[k], u]), float(node_t[ph[k + 1], u]))
+                if self._near[k]:
+                    near = max(near, float(node_t[ph[k], u]), float(node_t[ph[k + 1], u]))
                 k += 1
             if k > arrived:
                 waypoints.append((nodes[u], tk[arrived], u))  # ... and the next entry: leave u at t_k
@@ -317,6 +334,8 @@ class PredictivePlanner:
                 return pl.plan(xy, t)
             waypoints.append((nodes[u], tk[k], u))
             peak = max(peak, float(tw[k, self._edge[q]]))
+            if self._near[k]:
+                near = max(near, float(tw[k, self._edge[q]]))
             k += int(self._steps[q])
             u = int(self._dst[q])
         else:
@@ -325,13 +344,77 @@ class PredictivePlanner:
         path = np.array([w[0] for w in waypoints], float)
         depart = np.array([w[1] for w in waypoints], float)
         idx = np.array([w[2] for w in waypoints], np.int64)
-        return self.refuge.decide(PlanResult(True, path, float(cost), float(peak), "ok", idx, depart), xy, t)
+        best = PlanResult(True, path, float(cost), float(peak), "ok", idx, depart)
+        return self.refuge.decide(best, xy, t, lambda: self._refuge(xy, radius, t, series, node_t, v, h, discs),
+                                  hot=near >= p.threshold)
 
-    def _weights(self, lengths, temps) -> np.ndarray:
+    def _refuge(self, xy, radius, t, series, node_t, v, h, discs):
+        """The refuge by prediction: of the nodes reachable now on edges predicted below the
+        threshold over the first two phases (from a hot position, the start edge may be hot),
+        the one predicted to stay below ``threshold - margin`` the longest that the robot reaches
+        in time, the nearest of those; the position itself if it stays safe as long. Returns
+        what ``Refuge.nearest`` does, or None."""
+        pl, c, p = self.paper, self.config, self.policy
+        nodes = pl.graph.nodes
+        n = len(nodes)
+        starts = np.append(self.phase_starts(t), [t + p.time_step * self.n_steps + self.late_s])
+        def safe_until(temps):  # (P + 2, X) -> (X,) fire time the estimate first reaches the margin
+            bad = temps >= p.safe_below
+            return np.where(bad.any(axis=0), starts[np.argmax(bad, axis=0)], np.inf)
+        here_t = self._segment_series(xy[None], xy[None], 2, v, h, discs)[:, 0]
+        here = float(safe_until(here_t[:, None])[0])
+        until = safe_until(node_t)
+        until[pl.goal_index] = -np.inf  # the goal is reached on a route, not waited at
+        ok = series[:2].max(axis=0) < p.threshold
+        d = np.hypot(*(nodes - xy).T)
+        cand = np.flatnonzero(d <= p.max_edge)
+        if len(cand) < MIN_START:
+            cand = np.argsort(d, kind="stable")[:MIN_START]
+        pl._start_cache(xy, radius)
+        cand = cand[pl._free_from(xy, cand, radius)]
+        if len(cand) == 0:
+            return None
+        st = self._segment_series(np.broadcast_to(xy, (len(cand), 2)), nodes[cand], c.n_points, v, h, discs)
+        cool = st[:2].max(axis=0) < p.threshold
+        if cool.any():
+            cand, st = cand[cool], st[:, cool]
+        e = self.edges[ok]
+        m = n + 1  # the position is node n
+        rows = np.concatenate([e[:, 0], np.full(len(cand), n)])
+        cols = np.concatenate([e[:, 1], cand])
+        w = np.maximum(np.concatenate([self.lengths[ok], d[cand]]), 1e-9)
+        dist, pred = dijkstra(sp.csr_matrix((w, (rows, cols)), shape=(m, m)), directed=False, indices=n,
+                              return_predecessors=True)
+        dist = dist[:n]
+        in_time = np.isfinite(dist) & (t + dist / p.speed < until)
+        if not in_time.any() or here >= until[in_time].max():
+            if here_t[0] < p.safe_below:
+                return xy[None].copy(), np.array([n]), float(here_t[0])
+            if not in_time.any():
+                return None
+        best_until = until[in_time].max()
+        pick = np.flatnonzero(in_time & (until == best_until))
+        j = int(pick[np.argmin(dist[pick])])
+        seq = [j]
+        while pred[seq[-1]] != n:
+            seq.append(int(pred[seq[-1]]))
+        seq = np.asarray(seq[::-1], np.int64)
+        first = int(np.flatnonzero(cand == seq[0])[0])
+        peak = float(st[:2, first].max())
+        if len(seq) > 1:
+            pos = [np.flatnonzero(((self.edges[:, 0] == a) & (self.edges[:, 1] == b))
+                                  | ((self.edges[:, 0] == b) & (self.edges[:, 1] == a)))[0] for a, b in zip(seq[:-1], seq[1:])]
+            peak = max(peak, float(series[:2, pos].max()))
+        peak = max(peak, float(node_t[:2, j].max()))
+        return np.vstack([xy, nodes[seq]]), np.concatenate([[n], seq]), peak
+
+    def _weights(self, lengths, temps, near=True) -> np.ndarray:
         """The paper's edge weight for lengths (m) and temperatures (degC), plus ``unsafe_cost``
-        where the temperature is at or above the threshold."""
+        where the temperature is at or above the threshold and ``near`` (bool, broadcast: the
+        robot would be there within ``trust`` s)."""
         c, p = self.config, self.policy
-        return edge_weights(lengths, temps, c.w_dist, c.w_temp) + np.where(temps >= p.threshold, p.unsafe_cost, 0.0)
+        unsafe = np.where((temps >= p.threshold) & near, p.unsafe_cost, 0.0)
+        return edge_weights(lengths, temps, c.w_dist, c.w_temp) + unsafe
 
     def _windows(self, series) -> np.ndarray:
         """(K, E) hottest T (degC) of each edge over the phases its traversal window touches, per
@@ -421,7 +504,7 @@ class PredictivePlanner:
         first = np.broadcast_to(ph[np.maximum(k - 1, 0)], (K, len(js)))
         tw = range_max(st, first, ph[np.minimum(k + steps[None, :] + 1, K + 1)])  # (K, C)
         arrive = np.minimum(k + steps[None, :], K)
-        total = self._weights(d[js][None, :], tw) + V[arrive, js[None, :]]
+        total = self._weights(d[js][None, :], tw, self._near[:, None]) + V[arrive, js[None, :]]
         safe = np.maximum(here[ph[:K]], here[ph[1:K + 1]]) < p.safe_below  # waiting here over step k
         can_wait = np.concatenate([[True], np.cumprod(safe)[:K - 1] > 0])  # ... over steps 0 .. k - 1
         total += p.wait_cost * p.time_step * k

@@ -47,12 +47,16 @@ class Refuge:
         self._since: float | None = None  # fire time (s) the current wait began
         self._gave_up = False
 
-    def decide(self, best: PlanResult, from_xy, t: float) -> PlanResult:
+    def decide(self, best: PlanResult, from_xy, t: float, find=None, hot: bool | None = None) -> PlanResult:
         """``best`` when it is estimated below the threshold (or not found); else a waiting plan
         at the nearest refuge from ``from_xy`` (m) at fire time ``t`` (s), or ``best`` with the
-        reason why not."""
+        reason why not. ``find``: another way to find the refuge (a callable returning what
+        ``nearest`` does), called only when one is needed; ``hot``: whether ``best`` is too hot,
+        if not by its estimated peak."""
         p = self.policy
-        if not best.found or best.max_temperature < p.threshold:
+        if hot is None:
+            hot = best.found and best.max_temperature >= p.threshold
+        if not best.found or not hot:
             self._since, self._gave_up = None, False
             return best
         if t is None:
@@ -65,7 +69,7 @@ class Refuge:
         if left <= 0:
             self._gave_up, self._since = True, None
             return replace(best, reason=GAVE_UP)
-        refuge = self.nearest(from_xy)
+        refuge = self.nearest(from_xy) if find is None else find()
         if refuge is None:
             self._since = None
             return replace(best, reason=NO_REFUGE)

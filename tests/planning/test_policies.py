@@ -102,8 +102,11 @@ def sweep():
 
 
 def test_predictive_takes_the_route_the_front_will_not_reach_and_the_paper_does_not(sweep):
-    # (only one row of motes has been seen to cross, so the front's speed is the prior's: here, right)
-    paper, predictive = sweep.planner("paper"), sweep.planner("predictive", front_speed=0.04)
+    """At T_PLAN the front is 6 m short of the direct route and will cross it while the robot is in
+    the strip; the paper's planner sees nothing yet."""
+    # (only one row of motes has been seen to cross, so the front's speed is the prior's: here, right;
+    # and the crossing is 2 to 3 minutes ahead, so the prediction is trusted that far)
+    paper, predictive = sweep.planner("paper"), sweep.planner("predictive", front_speed=0.04, trust=300.0)
     sweep.feed([paper, predictive], 0.0, T_PLAN)
     a, b = paper.plan(sweep.start, T_PLAN), predictive.plan(sweep.start, T_PLAN)
     assert a.found and b.found and b.depart is not None

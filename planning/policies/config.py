@@ -39,7 +39,8 @@ class PolicyConfig:
     trust: how far ahead (s) a predicted temperature at or above the threshold forbids a route
         (``unsafe_cost``) and sends the robot to a refuge; further ahead it costs the paper's
         weight only (the prediction is early: a median of 9 s at up to two minutes ahead, 70 s at
-        two to five, 210 s beyond, on environments 0..9).
+        two to five, 210 s beyond, on environments 0..9). A known side effect: heat just past
+        the window can be put off, wait after wait, as the search prefers to cross it later.
     front_speed: the front speed (m/s) assumed until the motes' crossings measure it (the median
         over the fires of environments 10..14 is 0.06 m/s).
     burn_s: how long (s) a site is assumed to burn until hot spells have been observed (the

@@ -3,7 +3,8 @@
 Public API: ``CollisionWorld`` (collision), ``Roadmap``/``RoadmapConfig`` (roadmap),
 ``TemperaturePlanner``/``PlannerConfig``/``PlanResult`` (planner), ``SpaceTimeOracle``/
 ``OracleConfig`` (oracle: the space-time bound on the true fire), ``plot_plan`` (plot), and the
-mote statuses ``UNKNOWN``, ``KNOWN``, ``MISSING`` (danger). Knows nothing of MuJoCo or the radio.
+mote statuses ``UNKNOWN``, ``KNOWN``, ``MISSING`` (danger). Navigation policies beyond the paper
+(wait, predictive) are in ``planning.policies``. Knows nothing of MuJoCo or the radio.
 """
 from planning.collision import CollisionWorld
 from planning.danger import KNOWN, MISSING, UNKNOWN

@@ -30,6 +30,12 @@ cause: ``ideal`` (the paper's planner fed the true field at every mote site at e
 network) and ``oracle`` (``planning.oracle``: the true field in space and time, waiting allowed;
 the robot drives to the plan's next waiting point and holds there until the plan says go).
 
+Policies (``run.policy``, ``planning.policies``): how the robot plans on what it knows: ``paper``
+(the paper's planner), ``wait`` and ``predictive``; the planner gets each mote's reading time
+too (``update_motes(temps, status, times=...)``) when its ``update_motes`` takes ``times``. Time
+the plan holds the robot (a timed plan's waits) is counted in ``wait_s`` and does not count
+toward ``run.stall_timeout``.
+
 Why a run ended (``EpisodeResult.cause``, see ``CAUSES``): every replan records the chosen
 route's estimated peak (what the planner believed) and its true peak (the true field along the
 route at the times the robot would pass at its top speed); the route being driven when the base
@@ -51,6 +57,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import inspect
 import math
 import sys
 import time
@@ -129,6 +136,7 @@ class EpisodeResult:
     first_unsafe_estimated_peak_c: float | None  # the route then driven: its estimated peak
     first_unsafe_true_peak_c: float | None  # ... and its true peak
     replans_believed_safe_were_not: int  # replans whose route was estimated safe but truly hot
+    wait_s: float  # s the plan held the robot (the waits of timed plans)
     config: dict
 
     def to_dict(self) -> dict:
@@ -161,6 +169,7 @@ class _Progress:
     no_path: int = 0
     contacts: int = 0
     min_goal_dist: float = math.inf
+    wait_s: float = 0.0
 
 
 class Episode:
@@ -170,7 +179,7 @@ class Episode:
         """``bound``: ask the oracle (cached per set-up) whether a safe route existed at all, for
         the result's ``cause``; False skips it (``safe_route_existed`` is then None)."""
         from planning.oracle import SpaceTimeOracle
-        from planning.planner import TemperaturePlanner
+        from planning.policies import make_planner
         from planning.roadmap import Roadmap
         from simulation.controller import PathTracker
         from simulation.fire.field import fire_for
@@ -190,8 +199,10 @@ class Episode:
         if run.strategy == "oracle":
             self.planner = SpaceTimeOracle(self.fire, self.collision, self.env.goal, cfg.oracle, t_start=run.start_time)
         else:
-            self.planner = TemperaturePlanner(self.roadmap, self.collision, np.asarray(self.env.goal), self.motes,
-                                              cfg.planner)
+            ignition = (*self.env.ignition, 0.0) if cfg.policy.know_ignition else None
+            self.planner = make_planner(run.policy, self.roadmap, self.collision, np.asarray(self.env.goal),
+                                        self.motes, cfg.planner, cfg.policy, ignition=ignition)
+        self._pass_times = "times" in inspect.signature(self.planner.update_motes).parameters
         self.tracker = PathTracker(cfg.controller, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
         self.view = None
@@ -319,9 +330,10 @@ class Episode:
             from network.robot_view import MISSING
 
             temps, status = self.view.arrays(p.t)  # temps NaN exactly where never heard
-            self.planner.update_motes(temps, status == MISSING)
+            self._update_motes(temps, status == MISSING, self.view.reading_time)
         elif run.strategy == "ideal":  # the true field at every mote site, no network, none missing
-            self.planner.update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.zeros(len(self.motes), bool))
+            n = len(self.motes)
+            self._update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.zeros(n, bool), np.full(n, p.t))
         plan = self.planner.plan(xy, p.t)
         p.replans += 1
         p.last_replan = p.t
@@ -329,7 +341,8 @@ class Episode:
             plan = dataclasses.replace(plan, found=False, reason="every route too hot")
         self.plan = plan
         if plan.found:
-            true_peak = plan.max_temperature if plan.depart is not None else self.true_peak(plan.path)
+            oracle = run.strategy == "oracle"  # its plans carry their true peak
+            true_peak = plan.max_temperature if oracle else self.true_peak(plan.path, plan.depart)
             p.route_peaks = (plan.max_temperature, true_peak)
             self.path = plan.path if plan.depart is None else self._timed_path(plan.path)
             self.tracker.set_path(self.path)
@@ -338,11 +351,25 @@ class Episode:
             p.no_path += 1
         self._replans.append((p.t, plan.found, *p.route_peaks))
 
-    def true_peak(self, path) -> float:
+    def _update_motes(self, temps, missing, times) -> None:
+        if self._pass_times:
+            self.planner.update_motes(temps, missing, times=np.array(times, float))
+        else:
+            self.planner.update_motes(temps, missing)
+
+    def true_peak(self, path, depart=None) -> float:
         """The hottest true temperature (degC) along ``path`` (m) for a robot leaving now at its
-        top speed: each point read at the time it would be passed."""
-        along, pts = Polyline(path).resample(PEAK_SPACING_M)
-        times = self.t + along / self.cfg.run.max_speed
+        top speed: each point read at the time it would be passed. With ``depart`` (a timed
+        plan's fire times, s) it holds at the start until depart[0] and at each repeated waypoint
+        until the repeat's depart, read every PEAK_SPACING_M / max_speed s while it holds."""
+        v = self.cfg.run.max_speed
+        if depart is None:
+            along, pts = Polyline(path).resample(PEAK_SPACING_M)
+            times = self.t + along / v
+        else:
+            from planning.policies.schedule import robot_schedule
+
+            pts, times = robot_schedule(np.asarray(path, float).reshape(-1, 2), depart, self.t, v, PEAK_SPACING_M)
         return float(self.fire.sample_along(pts, times).max())
 
     def _timed_path(self, path: np.ndarray) -> np.ndarray:
@@ -370,7 +397,7 @@ class Episode:
 
     @property
     def waiting(self) -> bool:
-        """Whether the current plan says to wait where the robot is (oracle plans only)."""
+        """Whether the current plan says to wait where the robot is (timed plans only)."""
         plan = self.plan
         return plan is not None and plan.found and plan.depart is not None and plan.depart[0] > self.t + 1e-6
 
@@ -381,6 +408,9 @@ class Episode:
                 v, w = self.tracker.command(self.world.pose(), self.dt)
             else:
                 v, w = 0.0, 0.0  # hold position and retry at the next replan
+                if self.waiting:  # the plan holds the robot on purpose: not a stall
+                    self.progress.wait_s += self.dt
+                    self.progress.best_t += self.dt
             self.drive(v, w)
 
     def drive(self, v: float, omega: float) -> None:
@@ -507,6 +537,7 @@ class Episode:
             first_unsafe_estimated_peak_c=None if unsafe is None else _round(unsafe[1]),
             first_unsafe_true_peak_c=None if unsafe is None else _round(unsafe[2]),
             replans_believed_safe_were_not=fooled,
+            wait_s=round(p.wait_s, 6),
             config=self.cfg.to_dict(),
         )
 

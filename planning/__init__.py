@@ -2,7 +2,8 @@
 
 Public API: ``CollisionWorld`` (collision), ``Roadmap``/``RoadmapConfig`` (roadmap),
 ``TemperaturePlanner``/``PlannerConfig``/``PlanResult`` (planner), ``SpaceTimeOracle``/
-``OracleConfig`` (oracle: the space-time bound on the true fire) and ``plot_plan`` (plot). Mote
+``OracleConfig`` (oracle: the space-time bound on the true fire) and ``plot_plan`` (plot); navigation policies beyond the paper (wait,
+predictive) are in ``planning.policies``. Mote
 readings come in as temperatures (NaN: never heard) and a boolean mask of missing motes (danger).
 Knows nothing of MuJoCo or the radio.
 """

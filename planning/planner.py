@@ -129,9 +129,10 @@ class TemperaturePlanner:
         self._site_tree: cKDTree | None = None
 
     # ------------------------------------------------------------- readings
-    def update_motes(self, temps, missing) -> None:
+    def update_motes(self, temps, missing, times=None) -> None:
         """Latest reading of every mote (M,) degC, NaN where never heard, and the (M,) boolean
-        ``missing`` mask of motes to plan as dangerous.
+        ``missing`` mask of motes to plan as dangerous; ``times`` (the readings' times, s) are
+        accepted for the interface and not used.
 
         Motes with a reading count with it, missing ones as a reading at ``missing_temperature``
         (so points covered only by missing motes take that value), motes never heard not at

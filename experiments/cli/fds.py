@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 from experiments.cli.common import add_config_options, build_config
+from simulation.files import writable_dir
 
 
 def add_parser(sub) -> None:
@@ -37,6 +38,7 @@ def export(args) -> int:
     from simulation.fire.fds import export_fds
 
     cfg = build_config(args, env=args.env)
+    writable_dir(args.out)  # one line naming the folder if it cannot be made or written
     path = export_fds(cfg.run.environment(), args.out, cfg.fire, cell=args.cell, meshes=args.meshes,
                       devc_spacing=args.devc_spacing, height=args.height)
     print(path)

@@ -5,7 +5,6 @@ import sys
 from pathlib import Path
 
 from experiments.cli.common import add_config_options, build_config
-from simulation.files import writable_dir
 
 
 def add_parser(sub) -> None:
@@ -38,9 +37,11 @@ def export(args) -> int:
     from simulation.fire.fds import export_fds
 
     cfg = build_config(args, env=args.env)
-    writable_dir(args.out)  # one line naming the folder if it cannot be made or written
-    path = export_fds(cfg.run.environment(), args.out, cfg.fire, cell=args.cell, meshes=args.meshes,
-                      devc_spacing=args.devc_spacing, height=args.height)
+    try:
+        path = export_fds(cfg.run.environment(), args.out, cfg.fire, cell=args.cell, meshes=args.meshes,
+                          devc_spacing=args.devc_spacing, height=args.height)
+    except OSError as exc:  # checked after the input, so bad input writes nothing
+        raise ValueError(f"{args.out}: cannot write the FDS input ({exc.strerror})") from None
     print(path)
     sys.stdout.flush()
     return 0

@@ -369,7 +369,8 @@ class Episode:
         else:
             from planning.policies.schedule import robot_schedule
 
-            pts, times = robot_schedule(np.asarray(path, float).reshape(-1, 2), depart, self.t, v, PEAK_SPACING_M)
+            pts, times = robot_schedule(np.asarray(path, float).reshape(-1, 2), depart, self.t, v, PEAK_SPACING_M,
+                                        end=max(self.cfg.run.end_time, self.t))
         return float(self.fire.sample_along(pts, times).max())
 
     def _timed_path(self, path: np.ndarray) -> np.ndarray:

@@ -82,3 +82,10 @@ def test_predictive_robot_gets_through_too(world):
     r = ep.result()
     assert r.success and r.max_temperature_c < 70.0
     assert r.travel_time_s < T_END - T_START
+
+
+@pytest.mark.parametrize("policy", ["wait", "predictive"])
+def test_waiting_without_a_limit_runs_and_gets_through(world, policy):
+    ep, log = _run(world, policy, max_wait=float("inf"))
+    r = ep.result()
+    assert r.success and r.max_temperature_c < 70.0 and r.cause == "success"

@@ -252,3 +252,12 @@ def test_bad_policy_input_is_one_line():
         with pytest.raises(ValueError, match=match) as e:
             PolicyConfig(**bad).validate()
         assert "\n" not in str(e.value)
+
+
+def test_a_schedule_that_waits_for_good_ends_at_the_horizon_still_holding():
+    path = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 0.0], [8.0, 0.0]])
+    pts, times = robot_schedule(path, np.array([10.0, 22.0, np.inf, np.inf]), 10.0, 0.5, spacing=0.5, end=100.0)
+    assert times[-1] == 100.0 and np.all(np.diff(times) > 0)
+    assert np.allclose(pts[-1], [4.0, 0.0]) and pts[:, 0].max() == 4.0  # never drives the last step
+    pts, times = robot_schedule(path, np.array([10.0, 22.0, 40.0, 40.0]), 10.0, 0.5, spacing=0.5, end=100.0)
+    assert np.allclose(pts[-1], [8.0, 0.0]) and times[-1] == pytest.approx(48.0)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from experiments.config import RunConfig
 from experiments.episode import CAUSES
 from experiments.study.results import RESULTS_NAME, load_rows
 from experiments.study.tables import env_order, wilson
@@ -31,12 +32,25 @@ TARGET, TARGET_BASE, TARGET_SHARE = "border 50 predictive", "border 50 paper", 0
 FIGURE = "policies_success.png"
 
 
+def policy_name(row: dict) -> str:
+    """The row's policy, with the ``[policy]`` settings that differ from the defaults:
+    ``predictive``, ``wait[max_wait=inf]``."""
+    policy = row["config"]["run"].get("policy", "paper")
+    if policy == "paper":
+        return policy
+    default = RunConfig.default().to_dict()["policy"]
+    mine = row["config"].get("policy", {})
+    changed = [f"{k}={mine[k]}" for k in sorted(mine) if k in default and str(mine[k]) != str(default[k])]
+    return f"{policy}[{','.join(changed)}]" if changed else policy
+
+
 def label(row: dict) -> str:
-    """The row's category: ``oracle``, or ``<strategy> <range> <policy>`` (on-board: ``onboard <policy>``)."""
+    """The row's category: ``oracle``, or ``<strategy> <range> <policy>`` (on-board: ``onboard
+    <policy>``), the policy as ``policy_name``."""
     t = row["tags"]
     if t["strategy"] == "oracle":
         return "oracle"
-    policy = row["config"]["run"].get("policy", "paper")
+    policy = policy_name(row)
     if t["range"] == t["strategy"]:
         return f"{t['strategy']} {policy}"
     return f"{t['strategy']} {t['range']} {policy}"
@@ -69,7 +83,7 @@ def summary(rows: list[dict]) -> list[dict]:
         if name == "oracle":
             return (9, "", 9, "")
         fam, p = _family(name), name.rsplit(" ", 1)[1]
-        return (order.get(fam.split()[0], 5), fam, pol.get(p, 5), p)
+        return (order.get(fam.split()[0], 5), fam, pol.get(p.split("[")[0], 5), p)
 
     out = []
     for name in sorted({label(r) for r in rows}, key=key):
@@ -178,8 +192,10 @@ def plot(rows: list[dict], path: Path) -> None:
         for xi, s in zip(xs, mine):
             p = s["category"].rsplit(" ", 1)[1]
             lo, hi = s["ci95"]
+            hatch = "//" if "[" in p else None
+            p = p.split("[")[0]
             ax.bar(xi, s["rate"], 0.8, color=color.get(p, "#999999"), edgecolor="black", linewidth=0.3,
-                   label=None if p in seen else p)
+                   hatch=hatch, label=None if p in seen else p)
             ax.errorbar(xi, s["rate"], yerr=[[s["rate"] - lo], [hi - s["rate"]]], color="black", capsize=3, lw=0.8)
             seen.add(p)
         ticks.append((xs.mean(), fam.replace("spatiotemporal", "ST").replace("border", "BR")))

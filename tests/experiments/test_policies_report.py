@@ -70,3 +70,15 @@ def test_main_writes_the_report_and_figure_and_refuses_a_missing_folder(tmp_path
     assert (tmp_path / "out" / "report.md").is_file() and (tmp_path / "out" / "policies_success.png").stat().st_size > 1000
     assert main([str(tmp_path / "out2"), str(tmp_path / "nowhere")]) == 2
     assert "no results.jsonl" in capsys.readouterr().err and not (tmp_path / "out2").exists()
+
+
+def test_a_policy_run_with_other_settings_is_a_category_of_its_own():
+    from experiments.config import RunConfig
+
+    patient = _row(0, "border", "wait", True, "success")
+    patient["key"] += "-patient"
+    patient["config"]["policy"] = dict(RunConfig.default().to_dict()["policy"], max_wait="inf")
+    plain = _row(0, "border", "wait", False, "knowingly_hot")
+    plain["config"]["policy"] = RunConfig.default().to_dict()["policy"]
+    names = [s["category"] for s in summary(ROWS[:1] + [plain, patient])]
+    assert names == ["border 50 wait", "border 50 wait[max_wait=inf]", "oracle"]

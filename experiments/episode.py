@@ -284,7 +284,7 @@ class Episode:
             self.end_reason = "reached_goal"
         elif self.base_temp >= run.robot_limit_c:
             self.end_reason = "destroyed"
-        elif p.t >= run.end_time:
+        elif p.t >= run.end_time - 0.5 * self.dt:  # MuJoCo's clock drifts by float sums
             self.end_reason = "end_of_fire"
         elif dist < p.best_dist - PROGRESS_M:
             p.best_dist, p.best_t = dist, p.t

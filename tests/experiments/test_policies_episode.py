@@ -89,3 +89,12 @@ def test_waiting_without_a_limit_runs_and_gets_through(world, policy):
     ep, log = _run(world, policy, max_wait=float("inf"))
     r = ep.result()
     assert r.success and r.max_temperature_c < 70.0 and r.cause == "success"
+
+
+@pytest.mark.parametrize("before_end", [1.0, 2.0, 3.0, 4.0])
+def test_a_run_to_the_fire_s_last_frame_ends_there_without_reading_past_it(world, before_end):
+    path, env, fire = world
+    cfg = RunConfig.default(env=path, strategy="ideal", start_time=T_END - before_end, end_time=T_END)
+    ep = Episode(cfg.replace("roadmap", n_nodes=50), fire=fire, bound=False)
+    r = ep.run()
+    assert r["end_reason"] == "end_of_fire" and r["status"] == "ok", r.get("error")

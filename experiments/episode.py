@@ -32,7 +32,9 @@ the robot drives to the plan's next waiting point and holds there until the plan
 
 Policies (``run.policy``, ``planning.policies``): how the robot plans on what it knows: ``paper``
 (the paper's planner), ``wait`` and ``predictive``; the planner gets each mote's reading time
-too (``update_motes(temps, status, times=...)``) when its ``update_motes`` takes ``times``. Time
+too (``update_motes(temps, status, times=...)``) when its ``update_motes`` takes ``times``, and
+the time each mote was last known alive (``heard=``: a reading or a liveness listing) when it
+takes ``heard``. Time
 the plan holds the robot (a timed plan's waits) is counted in ``wait_s`` and does not count
 toward ``run.stall_timeout``.
 
@@ -202,7 +204,8 @@ class Episode:
             ignition = (*self.env.ignition, 0.0) if cfg.policy.know_ignition else None
             self.planner = make_planner(run.policy, self.roadmap, self.collision, np.asarray(self.env.goal),
                                         self.motes, cfg.planner, cfg.policy, ignition=ignition)
-        self._pass_times = "times" in inspect.signature(self.planner.update_motes).parameters
+        accepts = inspect.signature(self.planner.update_motes).parameters
+        self._pass_times, self._pass_heard = "times" in accepts, "heard" in accepts
         self.tracker = PathTracker(cfg.controller, self.world.wheel_radius, self.world.wheel_separation)
         self.network = None
         self.view = None
@@ -330,7 +333,7 @@ class Episode:
             from network.robot_view import MISSING
 
             temps, status = self.view.arrays(p.t)  # temps NaN exactly where never heard
-            self._update_motes(temps, status == MISSING, self.view.reading_time)
+            self._update_motes(temps, status == MISSING, self.view.reading_time, self.view.heard_time)
         elif run.strategy == "ideal":  # the true field at every mote site, no network, none missing
             n = len(self.motes)
             self._update_motes(self.fire.sample(self.motes, p.t, clamp=True), np.zeros(n, bool), np.full(n, p.t))
@@ -351,8 +354,10 @@ class Episode:
             p.no_path += 1
         self._replans.append((p.t, plan.found, *p.route_peaks))
 
-    def _update_motes(self, temps, missing, times) -> None:
-        if self._pass_times:
+    def _update_motes(self, temps, missing, times, heard=None) -> None:
+        if self._pass_times and self._pass_heard and heard is not None:
+            self.planner.update_motes(temps, missing, times=np.array(times, float), heard=np.array(heard, float))
+        elif self._pass_times:
             self.planner.update_motes(temps, missing, times=np.array(times, float))
         else:
             self.planner.update_motes(temps, missing)

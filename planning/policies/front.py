@@ -6,8 +6,11 @@ and their times, as the robot received them) the model keeps:
 
 - its crossing time ``t_hot``: when it first read at or above the threshold, interpolated
   linearly between the reading before and the first hot one ("bracketed"), or the time of its
-  first reading if that was already hot. A mote that went MISSING (how a mote the fire destroyed
-  looks) crossed at its last reading; one never heard, no later than it was first seen missing
+  first reading if that was already hot. A mote may also be known cool later than its last
+  reading (``heard``: a border-response network lists quiet motes alive below the threshold
+  without their readings); the bracket then starts at that time, with the last reading's value.
+  A mote that went MISSING (how a mote the fire destroyed looks) crossed when it was last heard
+  (read or listed); one never heard, no later than it was first seen missing
   or, when the ignition is known, than a front from the ignition at the prior speed would have
   reached it. A missing mote heard again cool was not burning;
 - its cooling time, once a crossed mote reads below the threshold again.
@@ -87,6 +90,7 @@ class FrontModel:
         m = len(self.positions)
         self.last_time = np.full(m, -math.inf)  # reading time (s) of the latest reading
         self.last_temp = np.full(m, math.nan)
+        self.cool_time = np.full(m, -math.inf)  # latest time (s) it was known below the threshold
         self.t_hot = np.full(m, math.nan)  # crossing time (s); nan while cool
         self.read_hot = np.zeros(m, bool)  # the crossing was read (not inferred from a missing mote)
         self.bracketed = np.zeros(m, bool)  # ... between a cool reading and a hot one (its time is known)
@@ -95,22 +99,32 @@ class FrontModel:
         self._dist = d
         self._near = (d <= neighbour_m) & (d > 0)
 
-    def observe(self, temps, missing, times, t: float) -> None:
+    def observe(self, temps, missing, times, t: float, heard=None) -> None:
         """Take in the latest reading (degC, NaN = never heard), whether it is missing (bool) and the
-        reading time (s) of every mote at time t (s)."""
+        reading time (s) of every mote at time t (s); ``heard`` (optional, (M,) s): the latest
+        time each mote was known alive, below the threshold unless that was its reading."""
         temps = np.asarray(temps, float).reshape(-1)
         missing = np.asarray(missing, bool).reshape(-1)
         times = np.asarray(times, float).reshape(-1)
         if not len(temps) == len(missing) == len(times) == len(self.positions):
             raise ValueError(f"expected {len(self.positions)} readings, missing flags and times")
+        if heard is not None:
+            heard = np.asarray(heard, float).reshape(-1)
+            if len(heard) != len(self.positions):
+                raise ValueError(f"expected {len(self.positions)} heard times")
         new = np.isfinite(times) & (times > self.last_time) & np.isfinite(temps)
         thr = self.threshold
+        if heard is not None:  # listed alive (so cool) since its last reading
+            listed = ~new & np.isfinite(heard) & np.isnan(self.t_hot)
+            self.cool_time[listed] = np.maximum(self.cool_time[listed], heard[listed])
         for i in np.flatnonzero(new).tolist():
             temp, tr = temps[i], times[i]
             if math.isnan(self.t_hot[i]):
                 if temp >= thr:
                     t0, temp0 = self.last_time[i], self.last_temp[i]
                     ok = math.isfinite(t0) and temp0 < thr
+                    if ok and self.cool_time[i] > t0:
+                        t0 = self.cool_time[i]
                     self.t_hot[i] = t0 + (thr - temp0) / (temp - temp0) * (tr - t0) if ok else tr
                     self.read_hot[i], self.bracketed[i] = True, ok
             elif not self.read_hot[i] and temp < thr:  # missing, then heard again cool: not a fire
@@ -119,10 +133,13 @@ class FrontModel:
                 t0, temp0 = self.last_time[i], self.last_temp[i]
                 self.t_cool[i] = t0 + (temp0 - thr) / (temp0 - temp) * (tr - t0)
             self.last_time[i], self.last_temp[i] = tr, temp
+            if temp < thr and math.isnan(self.t_hot[i]):
+                self.cool_time[i] = max(self.cool_time[i], tr, -math.inf if heard is None else heard[i])
         lost = missing & np.isnan(self.t_hot)
         if lost.any():
-            heard = np.isfinite(self.last_time)
-            self.t_hot[lost] = np.where(heard[lost], self.last_time[lost], np.minimum(float(t), self._prior_hot[lost]))
+            seen = np.maximum(self.last_time, self.cool_time)
+            known = np.isfinite(seen)
+            self.t_hot[lost] = np.where(known[lost], seen[lost], np.minimum(float(t), self._prior_hot[lost]))
 
     @property
     def crossed(self) -> np.ndarray:

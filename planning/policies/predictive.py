@@ -147,25 +147,29 @@ class PredictivePlanner:
         self._temps = np.full(m, np.nan)
         self._missing = np.zeros(m, bool)
         self._times: np.ndarray | None = None
+        self._heard: np.ndarray | None = None
         self._now = -math.inf  # the latest fire time (s) of a plan call
         self.last_prediction: tuple[np.ndarray, np.ndarray] | None = None  # (arrival, burn-out) s per mote
         self.late_s = p.burn_s  # s past the horizon of the late field (the burn duration)
         self.refuge = Refuge(self.paper, p)
 
     # ------------------------------------------------------------- readings
-    def update_motes(self, temps, missing, times=None) -> None:
-        """Latest reading (degC, NaN = never heard), missing mask and, optionally, reading time (s) of every mote; the front
-        model keeps their history. Without times, a reading is taken as read at the next
-        ``plan`` call's time (and only the readings at plan calls are kept)."""
+    def update_motes(self, temps, missing, times=None, heard=None) -> None:
+        """Latest reading (degC, NaN = never heard), missing mask and, optionally, reading time (s)
+        of every mote, and the latest time (s) each was known alive (``heard``: a reading or a
+        listing as alive and below the threshold); the front model keeps their history. Without
+        times, a reading is taken as read at the next ``plan`` call's time (and only the readings
+        at plan calls are kept)."""
         self.paper.update_motes(temps, missing)
         self._temps = np.asarray(temps, float).reshape(-1).copy()
         self._missing = np.asarray(missing, bool).reshape(-1).copy()
         self._times = None if times is None else np.asarray(times, float).reshape(-1).copy()
+        self._heard = None if heard is None or times is None else np.asarray(heard, float).reshape(-1).copy()
         if self._times is not None:
-            heard = self._times[np.isfinite(self._times)]
-            now = max(float(heard.max()) if len(heard) else -math.inf, self._now)
+            seen = self._times[np.isfinite(self._times)]
+            now = max(float(seen.max()) if len(seen) else -math.inf, self._now)
             if math.isfinite(now):
-                self.front.observe(self._temps, self._missing, self._times, now)
+                self.front.observe(self._temps, self._missing, self._times, now, heard=self._heard)
 
     def add_onboard(self, positions, temps, t: float) -> None:
         """Ring readings (positions (16, 2) m, temps (16,) degC) at time t (s)."""
@@ -185,7 +189,7 @@ class PredictivePlanner:
         if self._times is None:
             self.front.observe(self._temps, self._missing, np.where(np.isfinite(self._temps), float(t), -np.inf), t)
         else:
-            self.front.observe(self._temps, self._missing, self._times, t)  # motes first seen missing now
+            self.front.observe(self._temps, self._missing, self._times, t, heard=self._heard)  # motes first seen missing now
         arrive, out = self.front.schedule(t)
         self.last_prediction = (arrive, out)
         self.late_s = self.front.burn_duration()

@@ -162,6 +162,22 @@ def test_a_mote_that_went_missing_after_warming_is_a_crossing():
     assert not m.crossed[0]
 
 
+def test_a_mote_listed_alive_after_its_last_reading_brackets_its_crossing_from_the_listing():
+    """Border-response networks list quiet motes alive (below the threshold) without readings: the
+    crossing lies between the last listing and the hot reading, not the old reading."""
+    m = FrontModel(np.array([[0.0, 0.0], [10.0, 0.0]]), THRESHOLD, 0.05, 300.0)
+    m.observe([30.0, 30.0], [False, False], [100.0, 100.0], 100.0, heard=[100.0, 100.0])
+    m.observe([30.0, 30.0], [False, False], [100.0, 100.0], 300.0, heard=[300.0, 290.0])  # listed at 300 / 290
+    m.observe([230.0, 30.0], [False, True], [310.0, 100.0], 320.0, heard=[310.0, 290.0])
+    assert m.bracketed[0] and 300.0 <= m.t_hot[0] <= 310.0
+    assert m.t_hot[0] == pytest.approx(300.0 + (THRESHOLD - 30.0) / 200.0 * 10.0)
+    assert m.t_hot[1] == 290.0  # gone missing: crossed when last known alive
+    plain = FrontModel(np.array([[0.0, 0.0], [10.0, 0.0]]), THRESHOLD, 0.05, 300.0)
+    plain.observe([30.0, 30.0], [False, False], [100.0, 100.0], 100.0)
+    plain.observe([230.0, 30.0], [False, True], [310.0, 100.0], 320.0)
+    assert plain.t_hot.tolist() == [pytest.approx(100.0 + (THRESHOLD - 30.0) / 200.0 * 210.0), 100.0]
+
+
 # ------------------------------------------------------------------ a wall of fire that passes
 def _wall(speed, burn, hot=400.0):
     """A front across the whole arena height moving east at ``speed`` m/s (at x = 0.5 m at t = 0);

@@ -10,7 +10,8 @@ import importlib
 import sys
 
 #: The benchmark areas, in the order they run (each a module of this package).
-AREAS = ("physics", "physics_step", "render", "fire", "ignition", "network", "planning", "episode", "gym", "sweep")
+AREAS = ("physics", "physics_step", "render", "fire", "ignition", "network", "planning", "episode", "profile", "gym",
+         "sweep")
 
 
 def run_all(quick: bool = False, only: tuple[str, ...] = ()) -> dict[str, dict]:

@@ -241,11 +241,21 @@ class FireField:
             raise ValueError(f"{path}: inconsistent arrays")
         if float(d["scale"]) != model.TEMP_CODE_K:
             raise ValueError(f"{path}: temperature code step {float(d['scale'])} K is not {model.TEMP_CODE_K} K")
-        codes = np.cumsum(delta, axis=0, dtype=np.uint16)
+        codes = _decode_deltas(delta)
         if d["frame_max"].shape != (len(codes),) or not np.array_equal(codes.max(axis=(1, 2)), d["frame_max"]):
             raise ValueError(f"{path}: frames do not decode to their recorded maxima")
         return cls(d["times"], None, (g[0], g[1]), g[2], g[3], bounds=tuple(g[4:8]), codes=codes,
                    t_ignite=d["t_ignite"], t_burnout=d["t_burnout"], load=d["load"], meta=json.loads(str(d["meta"])))
+
+
+def _decode_deltas(delta: np.ndarray) -> np.ndarray:
+    """Frames from their modular uint16 differences (what ``save`` stores): the running sum over
+    axis 0, frame by frame, in ``delta`` itself when it is writable. The same numbers as
+    ``np.cumsum(delta, axis=0, dtype=np.uint16)``, without its strided walk along T (~25x faster)."""
+    codes = delta if delta.flags.writeable else delta.copy()
+    for k in range(1, len(codes)):
+        np.add(codes[k - 1], codes[k], out=codes[k])
+    return codes
 
 
 # ---------------------------------------------------------------------- computing and caching

@@ -242,3 +242,16 @@ def test_metrics_small_env(fire):
 def test_params_validated(bad):
     with pytest.raises(ValueError, match="fire\\."):
         FireParams(**bad)
+
+
+def test_load_decodes_rising_and_falling_frames(tmp_path, fire):
+    """Frames stored as modular uint16 differences (falling ones wrap) load back exactly."""
+    _, f = fire
+    codes = f.codes.copy()
+    codes[-1] = codes[0]  # a frame far below its predecessor: negative differences
+    g = FireField(f.times, None, f.origin, f.cell, f.ambient_c, codes=codes)
+    g.save(tmp_path / "x.npz")
+    h = FireField.load(tmp_path / "x.npz")
+    assert np.array_equal(h.codes, codes) and h.codes.dtype == np.uint16
+    delta = np.diff(codes, axis=0, prepend=np.zeros((1,) + codes.shape[1:], np.uint16))
+    assert np.array_equal(field_mod._decode_deltas(delta.copy()), np.cumsum(delta, axis=0, dtype=np.uint16))

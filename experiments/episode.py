@@ -55,7 +55,6 @@ interface as the episode video reads it.
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import inspect
 import math
@@ -96,13 +95,24 @@ class Timer:
     def __init__(self):
         self.seconds = dict.fromkeys(self.PARTS, 0.0)
 
-    @contextlib.contextmanager
-    def __call__(self, part: str):
-        t0 = time.perf_counter()
-        try:
-            yield
-        finally:
-            self.seconds[part] += time.perf_counter() - t0
+    def __call__(self, part: str) -> "_Span":
+        return _Span(self.seconds, part)
+
+
+class _Span:
+    """One timed stretch of a ``Timer`` part (a plain context manager: cheap at 20 Hz x 5 parts)."""
+
+    __slots__ = ("seconds", "part", "t0")
+
+    def __init__(self, seconds: dict, part: str):
+        self.seconds, self.part = seconds, part
+
+    def __enter__(self):
+        self.t0 = time.perf_counter()
+
+    def __exit__(self, *exc):
+        self.seconds[self.part] += time.perf_counter() - self.t0
+        return False
 
 
 @dataclasses.dataclass

@@ -194,7 +194,7 @@ class PathTracker:
             return 0.0, 0.0
 
         v_now = drive.twist(*self._wheels.tolist(), self.wheel_radius, self.wheel_separation)[0]
-        look = float(np.clip(g.lookahead_min + g.lookahead_time * abs(v_now), g.lookahead_min, g.lookahead_max))
+        look = float(min(max(g.lookahead_min + g.lookahead_time * abs(v_now), g.lookahead_min), g.lookahead_max))  # np.clip
         carrot = end if remaining < look else self._line.point_at(s + look)
         dx, dy = carrot - xy
         dist = math.hypot(dx, dy)

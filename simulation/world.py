@@ -199,6 +199,7 @@ class RobotWorld:
         self._act = np.array([nid(obj.mjOBJ_ACTUATOR, a) for a in ("left_wheel_vel", "right_wheel_vel")])
         self._ctrl_lo = m.actuator_ctrlrange[self._act, 0].copy()
         self._ctrl_hi = m.actuator_ctrlrange[self._act, 1].copy()
+        self._ctrl_range = tuple(zip(self._ctrl_lo.tolist(), self._ctrl_hi.tolist()))
         vel = nid(obj.mjOBJ_SENSOR, "base_velocimeter")
         gyro = nid(obj.mjOBJ_SENSOR, "base_gyro")
         self._vel_adr = int(m.sensor_adr[vel])
@@ -269,14 +270,15 @@ class RobotWorld:
     # --------------------------------------------------------------- command
     def set_wheel_speeds(self, left: float, right: float) -> None:
         """Wheel speed targets (rad/s, positive drives forward), clipped to the actuator range."""
-        self._d.ctrl[self._act] = np.clip((left, right), self._ctrl_lo, self._ctrl_hi)
+        (lo0, hi0), (lo1, hi1) = self._ctrl_range  # np.clip's numbers, without its overhead per call
+        self._d.ctrl[self._act] = (min(max(left, lo0), hi0), min(max(right, lo1), hi1))
 
     def step(self, n: int = 1) -> None:
         """Advance n physics steps; PhysicsInstability if MuJoCo warned or the state is not finite."""
         d = self._d
         t0 = d.time
         mujoco.mj_step(self._m, d, int(n))
-        bad = [name for i, name in _WARNINGS if d.warning[i].number > 0]
+        bad = [name for i, name in _WARNINGS if d.warning[i].number > 0] if d.warning.number.any() else ()
         if bad or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             what = ", ".join(bad) if bad else "non-finite qpos/qvel"
             raise PhysicsInstability(

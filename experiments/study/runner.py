@@ -114,6 +114,7 @@ def make_client(workers: int | None = None, scheduler: str | None = None):
     """A Dask client: to ``scheduler`` if given, else a LocalCluster of single-threaded processes."""
     from distributed import Client, LocalCluster
 
+    quiet_dask_logs()
     if scheduler:
         try:
             return Client(scheduler, timeout="20s")
@@ -127,9 +128,21 @@ def make_client(workers: int | None = None, scheduler: str | None = None):
     # runs take seconds to minutes: no prefetching, so a worker that dies takes only its running
     # run with it (Dask counts every task assigned to a dead worker against its retry limit)
     with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        # no dashboard; the scheduler's small HTTP server (health, metrics) on a free port
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"},
                                silence_logs=logging.ERROR)
     return Client(cluster)
+
+
+def quiet_dask_logs(level: int = logging.WARNING) -> None:
+    """Dask's loggers in this process at ``level``: a sweep prints its progress bar and summary,
+    not the cluster's start-up and shut-down chatter (some imported libraries configure the root
+    logger at INFO)."""
+    logging.getLogger("distributed").setLevel(level)
+    for name, logger in list(logging.Logger.manager.loggerDict.items()):
+        if name.startswith("distributed.") and isinstance(logger, logging.Logger) and logger.level != logging.NOTSET:
+            logger.setLevel(max(logger.level, level))
 
 
 def close_client(client) -> None:

@@ -185,9 +185,11 @@ class _Progress:
 class Episode:
     """The parts of one run, wired together; ``run()`` executes it, ``step()`` one control period."""
 
-    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True):
+    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True, roadmap=None):
         """``bound``: ask the oracle (cached per set-up) whether a safe route existed at all, for
-        the result's ``cause``; False skips it (``safe_route_existed`` is then None)."""
+        the result's ``cause``; False skips it (``safe_route_existed`` is then None). ``roadmap``:
+        the ``Roadmap`` of ``cfg``'s environment and ``cfg.roadmap`` built before (a sweep
+        worker's memo, ``experiments.study.runner.worker_roadmap``), else it is built here."""
         from planning.oracle import SpaceTimeOracle
         from planning.policies import make_planner
         from planning.roadmap import Roadmap
@@ -204,7 +206,9 @@ class Episode:
             raise ValueError(f"run.end_time: {run.end_time} s is past the fire's end ({self.fire.t_end} s)")
         self.world = RobotWorld(self.env, timestep=run.physics_dt)
         self.collision = collision_world(cfg, self.env)
-        self.roadmap = Roadmap.build(self.collision, cfg.roadmap)
+        if roadmap is not None and roadmap.config != cfg.roadmap:
+            raise ValueError("roadmap: built with another roadmap config than the run's")
+        self.roadmap = roadmap if roadmap is not None else Roadmap.build(self.collision, cfg.roadmap)
         self.motes = self.env.mote_array()
         if run.strategy == "oracle":
             self.planner = SpaceTimeOracle(self.fire, self.collision, self.env.goal, cfg.oracle, t_start=run.start_time)
@@ -573,14 +577,14 @@ def _to_next_wait(path: np.ndarray) -> np.ndarray:
 
 
 def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = False, fire=None,
-                keep: dict | None = None, bound: bool = True, video_views: str = "both") -> dict:
+                keep: dict | None = None, bound: bool = True, video_views: str = "both", roadmap=None) -> dict:
     """Run one episode; write result.json and trajectory.npz to ``out_dir`` if given.
 
     ``video``: a path for the run's MP4 (the result then names its ``video_codec``), with
     ``video_views`` ('both', 'overview' or 'chase'). ``keep``, if given, receives the finished
-    ``Episode`` under ``"episode"`` (for pictures). ``bound``: see ``Episode``.
+    ``Episode`` under ``"episode"`` (for pictures). ``bound``, ``roadmap``: see ``Episode``.
     """
-    ep = Episode(cfg, fire=fire, bound=bound)
+    ep = Episode(cfg, fire=fire, bound=bound, roadmap=roadmap)
     if keep is not None:
         keep["episode"] = ep
     recorder = None

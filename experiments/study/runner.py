@@ -4,7 +4,8 @@ run appended to ``DIR/results.jsonl``; ``resume`` skips the keys already recorde
 Execution: a ``LocalCluster`` of one single-threaded process per core (or an existing cluster by
 address). Fires are computed once per environment up front (one task per environment, filling
 the on-disk fire cache) and every run depends on its environment's task; each worker keeps the
-fires it loaded in a small in-process memo, so it loads each fire once. A run that raises, or
+fires it loaded and the roadmaps it built in small in-process memos, so it loads each fire and
+builds each roadmap once. A run that raises, or
 whose worker dies, becomes a row with ``status: "failed"`` and its error; the sweep goes on.
 
 Rows are deterministic (no wall times, no worker names): the same config gives the same bytes
@@ -56,11 +57,38 @@ def worker_fire(cfg: RunConfig):
     return fire
 
 
+_ROADMAPS: "OrderedDict[str, object]" = OrderedDict()
+#: How many roadmaps a worker keeps (a grid runs every strategy and range on each roadmap).
+ROADMAP_MEMO_SIZE = 4
+
+
+def worker_roadmap(cfg: RunConfig):
+    """The roadmap of ``cfg``'s environment and ``cfg.roadmap``, built once per worker process
+    (small LRU memo; its arrays are made read-only, since runs share it)."""
+    from experiments.episode import collision_world
+    from planning.roadmap import Roadmap
+
+    d = cfg.to_dict()
+    env = cfg.run.environment()
+    memo_key = dumps({"env": env.to_dict(), "margin": d["run"]["collision_margin"], "roadmap": d["roadmap"]})
+    rm = _ROADMAPS.get(memo_key)
+    if rm is None:
+        rm = Roadmap.build(collision_world(cfg, env), cfg.roadmap)
+        for a in (rm.nodes, rm.edges, rm.lengths):
+            a.flags.writeable = False
+        _ROADMAPS[memo_key] = rm
+        while len(_ROADMAPS) > ROADMAP_MEMO_SIZE:
+            _ROADMAPS.popitem(last=False)
+    else:
+        _ROADMAPS.move_to_end(memo_key)
+    return rm
+
+
 def run_cached(cfg: RunConfig) -> dict:
-    """The default run function: ``run_episode`` with the worker's memoised fire."""
+    """The default run function: ``run_episode`` with the worker's memoised fire and roadmap."""
     from experiments.episode import run_episode
 
-    return run_episode(cfg, fire=worker_fire(cfg))
+    return run_episode(cfg, fire=worker_fire(cfg), roadmap=worker_roadmap(cfg))
 
 
 def prepare_fire(config: dict) -> str:

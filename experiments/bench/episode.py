@@ -9,6 +9,10 @@ from __future__ import annotations
 import time
 
 
+#: Targets of the figures that have one (printed beside them by ``firenav bench``).
+TARGETS = {"episode_over_physics": "<= 1.5x (aim 1.3x)"}
+
+
 def run(quick: bool = False) -> dict:
     from experiments.config import RunConfig
     from experiments.episode import Episode

@@ -20,6 +20,10 @@ from simulation.fire.field import FireField, compute_field, fire_for
 from simulation.fire.model import FireParams
 
 
+#: Targets of the figures that have one (printed beside them by ``firenav bench``).
+TARGETS = {"compute_s": "<= 5 s", "cache_mb": "<= 50 MB", "sample121_us": "<= 50 us"}
+
+
 def run(quick: bool = False) -> dict[str, float | str]:
     env = generate(0)
     params = FireParams() if not quick else dataclasses.replace(FireParams(), duration=600.0)

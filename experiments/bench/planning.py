@@ -38,6 +38,11 @@ RING = np.column_stack([np.cos(np.arange(16) * np.pi / 8), np.sin(np.arange(16) 
 PARTS = ("readings", "temperatures", "search", "start")
 
 
+#: Targets of the figures that have one (printed beside them by ``firenav bench``).
+TARGETS = {"replan_100_full_median_ms": "<= 2 ms", "replan_1000_knn_median_ms": "<= 20 ms",
+           "replan_10000_knn_median_ms": "<= 20 ms", "replan_100_full_predictive_median_ms": "<= 10 ms"}
+
+
 def _readings(rng, motes, step):
     temps = 20.0 + 400.0 * np.exp(-((motes - 50.0) ** 2).sum(1) / (200.0 + 20.0 * step)) + rng.normal(0, 1, len(motes))
     missing = rng.random(len(motes)) < 0.1

@@ -4,10 +4,13 @@
 (fire load, world, roadmap, planner) to its end. ``sweep worker``: the worker's own task,
 ``runner.execute``, for a few runs of env 0 in this process with the worker's memos emptied first
 (the first run loads the fire and the route bound as a fresh worker does; the rest reuse them),
-profiled, beside the episodes' loop time (``Episode.run``) measured in the same runs unprofiled:
-the ratio is what a run costs on a worker on top of its own loop. The top lines are printed
-as figures ``<what>_top_<i>`` ('function cumulative-s own-s calls'), sorted by cumulative and by
-own time. Profiled times are ~1.3x unprofiled ones.
+profiled, beside the episodes' loop time (``Episode.run``) measured in the same runs unprofiled
+(what a run costs on a worker on top of its own loop) and beside MuJoCo alone stepping the same
+simulated time (the fire is cached on disk: a new environment adds its fire, ~8 s, and its route
+bound, ~1 s, once per sweep). The top lines are printed
+as figures ``<what>_top_cum_<i>`` and ``<what>_top_own_<i>`` ('file:line(function) cumulative s,
+own s, calls'), by cumulative time (without the calls that hold 90 % or more of it all: the
+loop itself) and by own time. Profiled times are ~1.3x unprofiled ones.
 """
 from __future__ import annotations
 
@@ -18,17 +21,22 @@ import time
 TOP = 10
 
 
+#: Targets of the figures that have one (printed beside them by ``firenav bench``).
+TARGETS = {"sweep_worker_over_physics": "<= 2x"}
+
+
 def _lines(prof: cProfile.Profile, key: str, n: int = TOP) -> list[str]:
     """The n functions with the most cumulative (key 'cum') or own ('own') time."""
     stats = pstats.Stats(prof).stats
     col = 3 if key == "cum" else 2
     rows = sorted(stats.items(), key=lambda kv: -kv[1][col])
+    total = max(st[3] for st in stats.values())
     out = []
     for (path, line, name), (_cc, nc, tt, ct, _callers) in rows:
         where = path.rsplit("/", 2)
         where = "/".join(where[-2:]) if len(where) > 1 else path
-        if name in ("<module>", "exec", "run") and key == "cum" and "episode" not in where:
-            continue  # wrappers
+        if key == "cum" and ct >= 0.9 * total:
+            continue  # the chain of calls that holds everything (run, step, execute, ...)
         out.append(f"{where}:{line}({name}) cum {ct:.3f} s own {tt:.3f} s x{nc}")
         if len(out) == n:
             break
@@ -53,6 +61,7 @@ def run(quick: bool = False) -> dict[str, float | str]:
     from experiments.episode import Episode
     from experiments.study import grid, runner
     from simulation.fire.field import fire_for
+    from simulation.world import RobotWorld
 
     out: dict[str, float | str] = {}
     cfg = _paper_config(quick)
@@ -90,8 +99,7 @@ def run(quick: bool = False) -> dict[str, float | str]:
     try:
         fresh()  # unprofiled: the worker's time per run beside its episodes' loop time
         w0 = time.perf_counter()
-        for j in jobs:
-            runner.execute(j)
+        sim_s = sum(runner.execute(j)[0]["result"]["travel_time_s"] for j in jobs)
         worker = time.perf_counter() - w0
         fresh()
         prof = cProfile.Profile()
@@ -102,10 +110,16 @@ def run(quick: bool = False) -> dict[str, float | str]:
     finally:
         Episode.run = keep_run
     loop = sum(loops[:len(jobs)])
+    world = RobotWorld(cfg.run.environment(), timestep=cfg.run.physics_dt)  # MuJoCo alone, same sim time
+    world.set_wheel_speeds(2.0, 2.1)
+    p0 = time.perf_counter()
+    world.step(int(round(sim_s / cfg.run.physics_dt)))
+    physics = time.perf_counter() - p0
     out["sweep_worker_runs"] = float(len(jobs))
     out["sweep_worker_s_per_run"] = worker / len(jobs)
     out["sweep_episode_loop_s_per_run"] = loop / len(jobs)
     out["sweep_worker_over_episode_loop"] = worker / loop
+    out["sweep_worker_over_physics"] = worker / physics
     _put(out, "sweep_worker", prof)
     return out
 

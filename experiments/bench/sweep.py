@@ -18,6 +18,10 @@ from experiments.config import STRATEGIES
 WORKERS = 2
 
 
+#: Targets of the figures that have one (printed beside them by ``firenav bench``).
+TARGETS = {"paper_full_sweep_estimate_min": "<= 15 min"}
+
+
 def _worker_stats() -> dict:
     """On a worker: CPU s used, peak and current resident memory (MB)."""
     import os

@@ -3,7 +3,11 @@ the robot view's false-missing rate under 20 % loss.
 
 Workload: 121 grid motes, global spatiotemporal queries every 10 s (t_p = 2 s,
 dt = 10 s), 20 % loss, 600 s simulated, ``advance`` called every 0.1 s as the episode loop does;
-the robot's mote sits at the start (10, 10), so the far corner is 9 hops away.
+the robot's mote sits at the start (10, 10), so the far corner is 9 hops away. At scale (not in
+``quick``): 10,000 motes on a 1 km x 1 km grid (10 m apart, the east half hot), one global
+spatiotemporal query every 10 s, the robot's mote at (100, 100), 30 s simulated: the real-time
+ratio by CPU time, the set-up's CPU time and the process's peak resident memory (its per-mote
+state is dense, (M, M) arrays: ~5.5 GB).
 """
 from __future__ import annotations
 
@@ -56,6 +60,33 @@ def _simulate(cfg: NetworkConfig, horizon: float, seed: int = 0, step: float = 0
     return cpu, wall, net.counts, fm, fm_far
 
 
+#: Targets of the figures that have one (printed beside them by ``firenav bench``).
+TARGETS = {"spatiotemporal_global_cpu_s": "<= 0.3 s (600 s simulated)",
+           "global_10000_motes_realtime_ratio_cpu": ">= 100x"}
+
+
+def _at_scale(horizon: float = 30.0, step: float = 0.1) -> dict[str, float]:
+    """10,000 motes on a 1 km grid, a global spatiotemporal query: CPU s of the set-up and of
+    ``horizon`` s simulated, and the peak resident memory (GB) of this process."""
+    import resource
+
+    grid = np.array(grid_motes((0.0, 0.0, 1000.0, 1000.0), 100))
+    hot = grid[:, 0] >= 450.0
+    c0 = time.process_time()
+    net = SensorNetwork(grid, lambda t: np.where(hot, 300.0, 20.0), NetworkConfig(destroy_temperature=1000.0),
+                        np.random.default_rng(0))
+    setup = time.process_time() - c0
+    xy = np.array([100.0, 100.0])
+    c0 = time.process_time()
+    for i in range(1, int(round(horizon / step)) + 1):
+        net.advance(i * step, xy)
+    cpu = time.process_time() - c0
+    return {"global_10000_motes_sim_s": horizon, "global_10000_motes_setup_cpu_s": setup,
+            "global_10000_motes_cpu_s": cpu, "global_10000_motes_realtime_ratio_cpu": horizon / cpu,
+            "global_10000_motes_sent": float(net.counts.sent),
+            "global_10000_motes_peak_rss_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20}
+
+
 def run(quick: bool = False) -> dict[str, float | str]:
     horizon = 120.0 if quick else 600.0
     out: dict[str, float | str] = {}
@@ -83,6 +114,9 @@ def run(quick: bool = False) -> dict[str, float | str]:
         _, _, _, fm, fm_far = _simulate(cfg, fm_horizon, seed=1, view_every=1.0)
         out[f"{name}_global_false_missing_fraction"] = fm
         out[f"{name}_global_false_missing_fraction_far60m"] = fm_far
+    if not quick:
+        print("bench network: 10,000 motes ...", file=sys.stderr, flush=True)
+        out.update(_at_scale())
     return out
 
 

@@ -107,14 +107,15 @@ class SensorNetwork:
         return the data messages the robot's mote received, in arrival order."""
         if t < self._now - 1e-9:
             raise ValueError(f"t: time runs forward, got {t} after {self._now}")
-        x, y = float(robot_xy[0]), float(robot_xy[1])
-        if self._robot_xy is None or x != self._robot_xy[0] or y != self._robot_xy[1]:
-            self._robot_xy = xy = np.array([x, y])
-            row = self.channel.links_from(xy, self.positions)
-            self._links[-1, :-1] = row
-            self._links[:-1, -1] = row
         kt = _key(t)
         heap = self._heap
+        if heap and heap[0] <= kt:  # the robot's links matter only to events (most calls have none)
+            x, y = float(robot_xy[0]), float(robot_xy[1])
+            if self._robot_xy is None or x != self._robot_xy[0] or y != self._robot_xy[1]:
+                self._robot_xy = xy = np.array([x, y])
+                row = self.channel.links_from(xy, self.positions)
+                self._links[-1, :-1] = row
+                self._links[:-1, -1] = row
         while heap and heap[0] <= kt:
             k = heapq.heappop(heap)
             self._process(k, self._slots.pop(k))

@@ -218,6 +218,8 @@ class RobotWorld:
             name = mujoco.mj_id2name(m, obj.mjOBJ_GEOM, g) or ""
             if name.startswith(("wall_", "obstacle_")):
                 self._is_solid[g] = True
+        # [geom a, geom b]: one is the robot's and the other a wall or obstacle
+        self._robot_solid = np.outer(self._is_robot, self._is_solid) | np.outer(self._is_solid, self._is_robot)
         self.reset()
         #: Radius (m) of the robot's plan-view footprint about its base (see ``footprint_radius``).
         self.footprint_radius = footprint_radius()
@@ -261,11 +263,9 @@ class RobotWorld:
         n = self._d.ncon
         if n == 0:
             return 0
-        g = self._d.contact.geom[:n]
-        dist = self._d.contact.dist[:n]
-        r1, r2 = self._is_robot[g[:, 0]], self._is_robot[g[:, 1]]
-        s1, s2 = self._is_solid[g[:, 0]], self._is_solid[g[:, 1]]
-        return int(np.count_nonzero(((r1 & s2) | (r2 & s1)) & (dist <= 0)))
+        c = self._d.contact
+        g = c.geom[:n]
+        return int(np.count_nonzero(self._robot_solid[g[:, 0], g[:, 1]] & (c.dist[:n] <= 0)))
 
     # --------------------------------------------------------------- command
     def set_wheel_speeds(self, left: float, right: float) -> None:

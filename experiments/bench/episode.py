@@ -2,7 +2,8 @@
 
 Both are measured side by side in this run: the episode's wall time, then the wall time of
 ``RobotWorld.step`` for the same simulated duration with the wheels turning. The ratio is
-what the loop (fire sampling, network, planning, control) costs on top of the physics.
+what the loop (fire sampling, network, planning, control) costs on top of the physics; the same
+ratio by this process's CPU time (``episode_over_physics_cpu``) holds better on a busy machine.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import time
 
 
 #: Targets of the figures that have one (printed beside them by ``firenav bench``).
-TARGETS = {"episode_over_physics": "<= 1.5x (aim 1.3x)"}
+TARGETS = {"episode_over_physics": "<= 1.5x (aim 1.3x)", "episode_over_physics_cpu": "<= 1.5x (aim 1.3x)"}
 
 
 def run(quick: bool = False) -> dict:
@@ -23,21 +24,22 @@ def run(quick: bool = False) -> dict:
     if quick:
         cfg = cfg.replace("run", end_time=cfg.run.start_time + 60.0)
     ep = Episode(cfg, fire=fire_for(cfg.run.environment(), cfg.fire, progress=False))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     result = ep.run()
-    episode_wall = time.perf_counter() - t0
+    episode_wall, episode_cpu = time.perf_counter() - t0, time.process_time() - c0
     sim_s = result["travel_time_s"]
     world = RobotWorld(ep.env, timestep=cfg.run.physics_dt)
     world.set_wheel_speeds(2.0, 2.1)
     n = int(round(sim_s / cfg.run.physics_dt))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     world.step(n)
-    physics_wall = time.perf_counter() - t0
+    physics_wall, physics_cpu = time.perf_counter() - t0, time.process_time() - c0
     out = {
         "episode_sim_s": sim_s,
         "episode_wall_s": episode_wall,
         "bare_physics_wall_s": physics_wall,
         "episode_over_physics": episode_wall / physics_wall,
+        "episode_over_physics_cpu": episode_cpu / physics_cpu,
         "episode_real_time_factor": sim_s / episode_wall,
         "episode_end_reason": result["end_reason"],
     }

@@ -199,6 +199,7 @@ class RobotWorld:
         self._act = np.array([nid(obj.mjOBJ_ACTUATOR, a) for a in ("left_wheel_vel", "right_wheel_vel")])
         self._ctrl_lo = m.actuator_ctrlrange[self._act, 0].copy()
         self._ctrl_hi = m.actuator_ctrlrange[self._act, 1].copy()
+        self._ctrl_range = tuple(zip(self._ctrl_lo.tolist(), self._ctrl_hi.tolist()))
         vel = nid(obj.mjOBJ_SENSOR, "base_velocimeter")
         gyro = nid(obj.mjOBJ_SENSOR, "base_gyro")
         self._vel_adr = int(m.sensor_adr[vel])
@@ -217,6 +218,8 @@ class RobotWorld:
             name = mujoco.mj_id2name(m, obj.mjOBJ_GEOM, g) or ""
             if name.startswith(("wall_", "obstacle_")):
                 self._is_solid[g] = True
+        # [geom a, geom b]: one is the robot's and the other a wall or obstacle
+        self._robot_solid = np.outer(self._is_robot, self._is_solid) | np.outer(self._is_solid, self._is_robot)
         self.reset()
         #: Radius (m) of the robot's plan-view footprint about its base (see ``footprint_radius``).
         self.footprint_radius = footprint_radius()
@@ -260,23 +263,22 @@ class RobotWorld:
         n = self._d.ncon
         if n == 0:
             return 0
-        g = self._d.contact.geom[:n]
-        dist = self._d.contact.dist[:n]
-        r1, r2 = self._is_robot[g[:, 0]], self._is_robot[g[:, 1]]
-        s1, s2 = self._is_solid[g[:, 0]], self._is_solid[g[:, 1]]
-        return int(np.count_nonzero(((r1 & s2) | (r2 & s1)) & (dist <= 0)))
+        c = self._d.contact
+        g = c.geom[:n]
+        return int(np.count_nonzero(self._robot_solid[g[:, 0], g[:, 1]] & (c.dist[:n] <= 0)))
 
     # --------------------------------------------------------------- command
     def set_wheel_speeds(self, left: float, right: float) -> None:
         """Wheel speed targets (rad/s, positive drives forward), clipped to the actuator range."""
-        self._d.ctrl[self._act] = np.clip((left, right), self._ctrl_lo, self._ctrl_hi)
+        (lo0, hi0), (lo1, hi1) = self._ctrl_range  # np.clip's numbers, without its overhead per call
+        self._d.ctrl[self._act] = (min(max(left, lo0), hi0), min(max(right, lo1), hi1))
 
     def step(self, n: int = 1) -> None:
         """Advance n physics steps; PhysicsInstability if MuJoCo warned or the state is not finite."""
         d = self._d
         t0 = d.time
         mujoco.mj_step(self._m, d, int(n))
-        bad = [name for i, name in _WARNINGS if d.warning[i].number > 0]
+        bad = [name for i, name in _WARNINGS if d.warning[i].number > 0] if d.warning.number.any() else ()
         if bad or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             what = ", ".join(bad) if bad else "non-finite qpos/qvel"
             raise PhysicsInstability(

@@ -4,7 +4,8 @@ run appended to ``DIR/results.jsonl``; ``resume`` skips the keys already recorde
 Execution: a ``LocalCluster`` of one single-threaded process per core (or an existing cluster by
 address). Fires are computed once per environment up front (one task per environment, filling
 the on-disk fire cache) and every run depends on its environment's task; each worker keeps the
-fires it loaded in a small in-process memo, so it loads each fire once. A run that raises, or
+fires it loaded and the roadmaps it built in small in-process memos, so it loads each fire and
+builds each roadmap once. A run that raises, or
 whose worker dies, becomes a row with ``status: "failed"`` and its error; the sweep goes on.
 
 Rows are deterministic (no wall times, no worker names): the same config gives the same bytes
@@ -56,11 +57,38 @@ def worker_fire(cfg: RunConfig):
     return fire
 
 
+_ROADMAPS: "OrderedDict[str, object]" = OrderedDict()
+#: How many roadmaps a worker keeps (a grid runs every strategy and range on each roadmap).
+ROADMAP_MEMO_SIZE = 4
+
+
+def worker_roadmap(cfg: RunConfig):
+    """The roadmap of ``cfg``'s environment and ``cfg.roadmap``, built once per worker process
+    (small LRU memo; its arrays are made read-only, since runs share it)."""
+    from experiments.episode import collision_world
+    from planning.roadmap import Roadmap
+
+    d = cfg.to_dict()
+    env = cfg.run.environment()
+    memo_key = dumps({"env": env.to_dict(), "margin": d["run"]["collision_margin"], "roadmap": d["roadmap"]})
+    rm = _ROADMAPS.get(memo_key)
+    if rm is None:
+        rm = Roadmap.build(collision_world(cfg, env), cfg.roadmap)
+        for a in (rm.nodes, rm.edges, rm.lengths):
+            a.flags.writeable = False
+        _ROADMAPS[memo_key] = rm
+        while len(_ROADMAPS) > ROADMAP_MEMO_SIZE:
+            _ROADMAPS.popitem(last=False)
+    else:
+        _ROADMAPS.move_to_end(memo_key)
+    return rm
+
+
 def run_cached(cfg: RunConfig) -> dict:
-    """The default run function: ``run_episode`` with the worker's memoised fire."""
+    """The default run function: ``run_episode`` with the worker's memoised fire and roadmap."""
     from experiments.episode import run_episode
 
-    return run_episode(cfg, fire=worker_fire(cfg))
+    return run_episode(cfg, fire=worker_fire(cfg), roadmap=worker_roadmap(cfg))
 
 
 def prepare_fire(config: dict) -> str:
@@ -114,6 +142,7 @@ def make_client(workers: int | None = None, scheduler: str | None = None):
     """A Dask client: to ``scheduler`` if given, else a LocalCluster of single-threaded processes."""
     from distributed import Client, LocalCluster
 
+    quiet_dask_logs()
     if scheduler:
         try:
             return Client(scheduler, timeout="20s")
@@ -127,9 +156,21 @@ def make_client(workers: int | None = None, scheduler: str | None = None):
     # runs take seconds to minutes: no prefetching, so a worker that dies takes only its running
     # run with it (Dask counts every task assigned to a dead worker against its retry limit)
     with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        # no dashboard; the scheduler's small HTTP server (health, metrics) on a free port
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"},
                                silence_logs=logging.ERROR)
     return Client(cluster)
+
+
+def quiet_dask_logs(level: int = logging.WARNING) -> None:
+    """Dask's loggers in this process at ``level``: a sweep prints its progress bar and summary,
+    not the cluster's start-up and shut-down chatter (some imported libraries configure the root
+    logger at INFO)."""
+    logging.getLogger("distributed").setLevel(level)
+    for name, logger in list(logging.Logger.manager.loggerDict.items()):
+        if name.startswith("distributed.") and isinstance(logger, logging.Logger) and logger.level != logging.NOTSET:
+            logger.setLevel(max(logger.level, level))
 
 
 def close_client(client) -> None:

@@ -42,6 +42,9 @@ STRATEGIES = PAPER_STRATEGIES + BOUND_STRATEGIES
 #: too hot) and ``predictive`` (plan against the fire's predicted advance, waiting allowed).
 #: The oracle strategy plans on the true field whatever the policy.
 POLICIES = ("paper", "wait", "predictive")
+#: What robots of a team tell each other (``run.share``): nothing, or, over the sensor network,
+#: the readings each robot's mote heard (``experiments.team``).
+SHARES = ("none", "network")
 #: Strategies that issue no query, so the query range means nothing to them.
 RANGELESS = ("onboard", *BOUND_STRATEGIES)
 #: Fields of a section that are set from [run], not by the user, so each fact has one home:
@@ -65,6 +68,14 @@ class RunSection:
     mote before its reading can be used. Default 0.03 s: the paper's controller re-evaluates the
     roadmap for each reading (4950 edges x 100 points ~ 5e5 point temperatures, ~60 ns each on
     its 3 GHz Pentium-IV), which is the paper's explanation for success falling past 50 m.
+
+    Several robots (``experiments.team``): ``robots`` K Pioneers in one world and one network.
+    ``start``/``goal``: [] (the environment's, the others spread ``robot_spacing`` m apart
+    across the start-goal line), [x, y] (robot 0 there, the others spread about it) or 2K
+    numbers [x0, y0, x1, y1, ...]. Robot k has priority over k+1 ...: a robot holds while a
+    robot of higher priority is within ``yield_distance`` m ahead of it (0 = never).
+    ``query_ranges``: each robot's query range, m ([] = all ``query_range``). ``share``: one of
+    SHARES.
     """
 
     env: str = "0"
@@ -89,6 +100,11 @@ class RunSection:
     collision_margin: float = 0.2  # m kept between the robot's footprint and obstacles by the planner
     onboard_sensing: bool = True  # the 16-sensor ring (off for the real-robot arena, as in the paper)
     policy: str = "paper"  # one of POLICIES; parameters in [policy]
+    robots: int = 1  # robots in the team, each with its own start, goal, planner and mote
+    share: str = "none"  # one of SHARES: what the robots tell each other
+    robot_spacing: float = 2.0  # m between the team's default starts (and goals)
+    yield_distance: float = 2.0  # m: hold while a higher-priority robot is this near ahead; 0 = never
+    query_ranges: tuple[float, ...] = ()  # m, one per robot; empty = query_range for every robot
 
     def validate(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -99,10 +115,22 @@ class RunSection:
             raise ValueError(f"run.query_range: must be > 0 m (or 'global'), got {self.query_range}")
         if self.seed < 0:
             raise ValueError(f"run.seed: must be >= 0, got {self.seed}")
+        if isinstance(self.robots, bool) or not isinstance(self.robots, int) or not 1 <= self.robots <= 64:
+            raise ValueError(f"run.robots: must be an integer in 1..64, got {self.robots!r}")
+        if self.share not in SHARES:
+            raise ValueError(f"run.share: must be one of {', '.join(SHARES)}, got {self.share!r}")
+        if not (math.isfinite(self.robot_spacing) and self.robot_spacing > 0):
+            raise ValueError(f"run.robot_spacing: must be a finite distance > 0 m, got {self.robot_spacing}")
+        if not self.yield_distance >= 0:
+            raise ValueError(f"run.yield_distance: must be >= 0 m, got {self.yield_distance}")
+        if len(self.query_ranges) not in (0, self.robots) or not all(r > 0 for r in self.query_ranges):
+            raise ValueError(f"run.query_ranges: expected [] or {self.robots} ranges > 0 m (one per robot), "
+                             f"got {list(self.query_ranges)}")
         for key in ("start", "goal"):
             v = getattr(self, key)
-            if len(v) not in (0, 2):
-                raise ValueError(f"run.{key}: expected [x, y] or [], got {list(v)}")
+            if len(v) not in (0, 2, 2 * self.robots):
+                many = f", [x, y] or {2 * self.robots} numbers (x, y per robot)" if self.robots > 1 else " or []"
+                raise ValueError(f"run.{key}: expected [x, y]{many}, got {list(v)}")
         positive = ("physics_dt", "control_dt", "onboard_period", "replan_period", "stall_timeout", "goal_tolerance", "max_speed")
         for key in positive:
             if not getattr(self, key) > 0:
@@ -127,7 +155,7 @@ class RunSection:
         from simulation.environment import by_name, validate
 
         env = by_name(self.env)
-        changes = {k: tuple(getattr(self, k)) for k in ("start", "goal") if getattr(self, k)}
+        changes = {k: tuple(getattr(self, k)[:2]) for k in ("start", "goal") if getattr(self, k)}
         if changes:
             env = dataclasses.replace(env, **changes)
             try:

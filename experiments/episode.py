@@ -175,9 +175,11 @@ class _Progress:
 class Episode:
     """The parts of one run, wired together; ``run()`` executes it, ``step()`` one control period."""
 
-    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True):
+    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True, parts=None):
         """``bound``: ask the oracle (cached per set-up) whether a safe route existed at all, for
-        the result's ``cause``; False skips it (``safe_route_existed`` is then None)."""
+        the result's ``cause``; False skips it (``safe_route_existed`` is then None). ``parts``:
+        what a robot of a team shares with the others (``experiments.team.SharedParts``: its
+        body in the team's world, the collision world, the roadmap, its port into the network)."""
         from planning.oracle import SpaceTimeOracle
         from planning.policies import make_planner
         from planning.roadmap import Roadmap
@@ -192,9 +194,12 @@ class Episode:
         self.fire = fire if fire is not None else fire_for(self.env, cfg.fire, progress=False)
         if self.fire.t_end < run.end_time:
             raise ValueError(f"run.end_time: {run.end_time} s is past the fire's end ({self.fire.t_end} s)")
-        self.world = RobotWorld(self.env, timestep=run.physics_dt)
-        self.collision = collision_world(cfg, self.env)
-        self.roadmap = Roadmap.build(self.collision, cfg.roadmap)
+        if parts is None:
+            self.world = RobotWorld(self.env, timestep=run.physics_dt)
+            self.collision = collision_world(cfg, self.env)
+            self.roadmap = Roadmap.build(self.collision, cfg.roadmap)
+        else:
+            self.world, self.collision, self.roadmap = parts.body, parts.collision, parts.roadmap
         self.motes = self.env.mote_array()
         if run.strategy == "oracle":
             self.planner = SpaceTimeOracle(self.fire, self.collision, self.env.goal, cfg.oracle, t_start=run.start_time)
@@ -214,8 +219,9 @@ class Episode:
 
             self.mote_state_names = MOTE_STATE_NAMES
 
-            self.network = SensorNetwork(self.motes, self.fire.sampler(self.motes), cfg.network,
-                                         np.random.default_rng(streams[STREAM_NETWORK]), t0=run.start_time)
+            self.network = parts.network if parts is not None else SensorNetwork(
+                self.motes, self.fire.sampler(self.motes), cfg.network, np.random.default_rng(streams[STREAM_NETWORK]),
+                t0=run.start_time)
             self.view = RobotView(self.motes, cfg.network)
         self.inbox = MessageInbox(run.message_processing_time, run.start_time)
         self.n_sub = max(1, int(round(run.control_dt / run.physics_dt)))
@@ -568,8 +574,18 @@ def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = Fa
 
     ``video``: a path for the run's MP4 (the result then names its ``video_codec``), with
     ``video_views`` ('both', 'overview' or 'chase'). ``keep``, if given, receives the finished
-    ``Episode`` under ``"episode"`` (for pictures). ``bound``: see ``Episode``.
+    ``Episode`` under ``"episode"`` (for pictures). ``bound``: see ``Episode``. With
+    ``run.robots`` > 1 the run is an ``experiments.team.Team`` (result.json only, no video).
     """
+    if cfg.run.robots > 1:
+        from experiments.team import run_team
+
+        if video is not None:
+            raise ValueError("--video: a video shows one robot (run.robots = 1)")
+        result = run_team(cfg, fire=fire, bound=bound, keep=keep)
+        if out_dir is not None:
+            write_atomic(Path(out_dir) / "result.json", dumps(result, indent=2) + "\n")
+        return result
     ep = Episode(cfg, fire=fire, bound=bound)
     if keep is not None:
         keep["episode"] = ep

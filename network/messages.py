@@ -6,8 +6,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-QUERY, DATA, FORWARD = 0, 1, 2  # transmission kinds: query (re)broadcast, data origination, forward
-KIND_NAMES = ("query", "data", "forward")
+QUERY, DATA, FORWARD, SHARE = 0, 1, 2, 3  # transmission kinds: query (re)broadcast, data origination, forward,
+# a robot's mote passing readings it heard to another robot (each hop)
+KIND_NAMES = ("query", "data", "forward", "share")
 # why a data message travels (kept by its forwards): flag on (every spatiotemporal message), a
 # quiet mote's heartbeat, a flag-change notice after the flag turned off, or flag off and only
 # overheard (never forwarded)
@@ -26,7 +27,9 @@ class Delivery:
     ``query``, ``query_center`` (m), ``query_radius`` (m): the query it answers, as the robot's
     mote (which issued it) knows it. ``alive``: ids the originating mote vouches were alive and
     quiet below the threshold at some time since ``alive_since`` s (its liveness bitmap and the
-    start of its epoch, ``network.mote``).
+    start of its epoch, ``network.mote``). A reading another robot's mote passed on
+    (``SensorNetwork.share``) has ``shared_by`` >= 0, ``query`` -1 and its original
+    ``reading_time``; ``hops`` are then those of the share packet.
     """
 
     mote_id: int
@@ -42,6 +45,8 @@ class Delivery:
     query_radius: float = math.inf
     alive: tuple[int, ...] = ()
     alive_since: float = -math.inf
+    shared_by: int = -1  # the robot whose mote passed this reading on (-1: heard first-hand)
+    via: int = -1  # a shared reading: the query whose tree carried it to this robot
 
 
 # A data message's payload (bytes): the TinyOS 1.x MICA2 packet carries TOSH_DATA_LENGTH = 29
@@ -69,6 +74,17 @@ def liveness_bits(payload_bytes: int, n_missing) -> np.ndarray:
     return np.maximum(0, 8 * (payload_bytes - used))
 
 
+# A share packet (one robot's mote to another's, forwarded along the receiver's query tree):
+# header kind/flags 1, sender robot 1, hop count 1, reading count 1; per reading: mote id 2,
+# reading 2 (0.1 degC), its measurement time 2 (0.1 s before the send), border flag in the id's top bit.
+SHARE_HEADER_BYTES, SHARE_READING_BYTES = 4, 6
+
+
+def share_capacity(payload_bytes: int) -> int:
+    """Readings one share packet carries: ``(payload - 4) // 6`` (4 at 29 bytes)."""
+    return max(1, (payload_bytes - SHARE_HEADER_BYTES) // SHARE_READING_BYTES)
+
+
 def max_missing(payload_bytes: int) -> int:
     """Missing ids one data message can list: ``(payload - 10 - 1) // 2`` (9 at 29 bytes)."""
     return (payload_bytes - DATA_HEADER_BYTES - MISSING_COUNT_BYTES) // ID_BYTES
@@ -76,7 +92,8 @@ def max_missing(payload_bytes: int) -> int:
 
 @dataclass(frozen=True)
 class Query:
-    """Q(qc, r, t_r, dt, t_p): centre (m), radius (m, inf = global), issue time and end (s)."""
+    """Q(qc, r, t_r, dt, t_p): centre (m), radius (m, inf = global), issue time and end (s);
+    ``robot``: the robot whose mote issued it (the root of its tree)."""
 
     id: int
     t_r: float
@@ -84,6 +101,7 @@ class Query:
     radius: float
     t_end: float
     t_p: float
+    robot: int = 0
 
     def contains(self, positions: np.ndarray) -> np.ndarray:
         """Which ``(M, 2)`` positions lie inside the disc (all, for a global query)."""
@@ -108,6 +126,7 @@ class MessageCounts:
       parent overhear them, nobody forwards them.
     - ``forward_flagged``, ``forward_heartbeat``, ``forward_flag_change``: forwards (one per hop
       after the first) of flagged, heartbeat and flag-change data.
+    - ``shared``: share packets (a robot's mote passing readings to another robot), each hop.
     - ``receptions``: every successful reception by a mote or the robot's mote (heard,
       overheard or addressed); ``robot_receptions`` those by the robot's mote; ``lost`` the
       receptions the channel dropped; ``delivered`` data messages handed to the robot's controller.
@@ -116,9 +135,10 @@ class MessageCounts:
 
     Derived (also in ``to_dict``): ``data`` = all originations, ``forward`` = all forwards;
     ``passed`` = messages passed toward the robot, the paper's Figure 5c metric = query +
-    every origination meant to be forwarded (flagged, heartbeat, flag change) + every forward;
+    every origination meant to be forwarded (flagged, heartbeat, flag change) + every forward
+    (+ shared);
     ``transmissions`` = every radio transmission (energy) = ``passed + data_flag_off`` = query +
-    data + forward; ``sent`` = ``transmissions`` (the name earlier results used for it).
+    data + forward + shared; ``sent`` = ``transmissions`` (the name earlier results used for it).
     A heartbeat or flag-change origination counts as passed although its flag is off: it is
     addressed to a parent that forwards it (from depth 1 it reaches the robot with no forward).
     """
@@ -135,6 +155,7 @@ class MessageCounts:
     robot_receptions: int = 0
     lost: int = 0
     delivered: int = 0
+    shared: int = 0
     energy_mj: float = field(default=0.0)
 
     @property
@@ -151,7 +172,7 @@ class MessageCounts:
 
     @property
     def transmissions(self) -> int:
-        return self.query + self.data + self.forward
+        return self.query + self.data + self.forward + self.shared
 
     @property
     def sent(self) -> int:
@@ -173,9 +194,9 @@ class MessageCounts:
 
 # column order of the counting arrays in the simulator (MessageCounts' stored integer fields)
 COLS = ("query", "data_flagged", "data_heartbeat", "data_flag_change", "data_flag_off", "forward_flagged",
-        "forward_heartbeat", "forward_flag_change", "receptions", "robot_receptions", "lost", "delivered")
+        "forward_heartbeat", "forward_flag_change", "receptions", "robot_receptions", "lost", "delivered", "shared")
 COL_DATA, COL_FORWARD = 1, 5  # first data / forward column; + FLAGGED, HEARTBEAT, FLAG_CHANGE(, FLAG_OFF)
-COL_RX, COL_ROBOT_RX, COL_LOST, COL_DELIVERED = 8, 9, 10, 11
+COL_RX, COL_ROBOT_RX, COL_LOST, COL_DELIVERED, COL_SHARED = 8, 9, 10, 11, 12
 
 
 _EMPTY = [np.empty(0, dtype=object)]

@@ -13,6 +13,16 @@ Node ``M`` (after the ``M`` motes) is the robot's mote, the root of every query 
 issued automatically every ``query_period`` s from ``t0``, centred at the robot's position then.
 Each data message travels the tree of the query it answers.
 
+Several robots (``n_robots`` = R): nodes ``M .. M+R-1`` are their motes; each issues its own
+query every ``query_period`` s (radius ``query_ranges[r]``), the root of its own trees, and
+``advance(t, xy, robot=r)`` returns what robot r's mote received. A robot's mote that hears
+another robot's query (from that robot or a mote of its tree) joins the tree as a leaf (least
+depth heard, ties to the lowest id; it rebroadcasts nothing), so ``share`` can send it readings
+along the tree: SHARE packets (``network.messages.share_capacity`` readings each) addressed to its
+parent there and forwarded hop by hop to the root, with the channel's loss and delays, counted
+in ``shared``. A robot's counts (``robot_counts``) are those of its own queries: its trees'
+broadcasts, the data answering them and the share packets travelling its trees to it.
+
 Counting (``counts``, ``query_counts``, see ``MessageCounts``): a transmission is counted by
 kind (query broadcast or rebroadcast; data origination or forward, each by why it travels:
 flagged, heartbeat, flag change, flag off) at the instant its packet lands, every reception by a
@@ -33,8 +43,8 @@ import numpy as np
 from network.channel import DiskChannel
 from network.config import NetworkConfig
 from network.failures import Failures
-from network.messages import (COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX, COLS, DATA,
-                              FLAGGED, FORWARD, QUERY, Delivery, MessageCounts, Query)
+from network.messages import (COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX, COL_SHARED, COLS,
+                              DATA, FLAGGED, FORWARD, QUERY, SHARE, Delivery, MessageCounts, Query, share_capacity)
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 
@@ -60,10 +70,13 @@ class SensorNetwork:
 
     ``mote_positions`` (M, 2) m; ``read_temperature(t)`` -> (M,) true degC of every mote at ``t`` s;
     ``rng`` a ``np.random.Generator`` or an int seed. ``channel`` replaces the unit-disc radio.
+    ``n_robots``: robots' motes (R); ``query_ranges``: their query radii (m, default all
+    ``config.query_range``).
     """
 
     def __init__(self, mote_positions: np.ndarray, read_temperature: Callable[[float], np.ndarray],
-                 config: NetworkConfig, rng, t0: float = 0.0, channel=None):
+                 config: NetworkConfig, rng, t0: float = 0.0, channel=None, n_robots: int = 1,
+                 query_ranges=None):
         config.validate()
         self.config = config
         self.positions = np.asarray(mote_positions, dtype=float).reshape(-1, 2)
@@ -75,14 +88,22 @@ class SensorNetwork:
         self.channel = channel or DiskChannel(config.radio_range, config.loss, config.radio_delay)
         self.failures = Failures(m, config, self.rng)
         self.logic = MoteLogic(m, config, config.strategy)
-        self._links = np.zeros((m + 1, m + 1), dtype=bool)
+        nr = self.n_robots = int(n_robots)
+        if nr < 1:
+            raise ValueError(f"n_robots: must be >= 1, got {n_robots}")
+        ranges = [config.query_range] * nr if query_ranges is None else [float(x) for x in query_ranges]
+        if len(ranges) != nr or not all(x > 0 for x in ranges):
+            raise ValueError(f"query_ranges: expected {nr} radii > 0 m, got {list(query_ranges)}")
+        self.query_ranges = tuple(ranges)
+        self._links = np.zeros((m + nr, m + nr), dtype=bool)
         self._links[:m, :m] = self.channel.links(self.positions)
         self._robot_xy = None
-        self._fail = np.append(self.failures.fail_time, math.inf)  # view incl. the robot's mote
+        self._robots_xy = [None] * nr  # each robot mote's position (m)
+        self._fail = np.append(self.failures.fail_time, [math.inf] * nr)  # view incl. the robots' motes
         hop = config.hop_delay
         self._rd_us = _key(config.radio_delay)
         self._proc = config.processing_delay
-        r = int(math.ceil((config.dt + (m + 2) * hop) / config.query_period)) + 2
+        r = (int(math.ceil((config.dt + (m + 2) * hop) / config.query_period)) + 2) * nr
         self._R = r
         self._ring_q = np.full(r, -1, dtype=np.int64)
         self._ring_tr = np.full(r, math.inf)
@@ -92,27 +113,47 @@ class SensorNetwork:
         self._depth = np.full((r, m), -1, dtype=np.int64)
         self._disc = np.zeros((r, m), dtype=bool)
         self.queries: list[Query] = []
+        self.robot_queries: list[list[Query]] = [self.queries] if nr == 1 else [[] for _ in range(nr)]
+        self._retired = [False] * nr  # robots whose motes issue no more queries
+        self._rparent = np.full((r, nr), NO_PARENT, dtype=np.int64)  # robots' motes in others' trees
+        self._rdepth = np.full((r, nr), -1, dtype=np.int64)
         self._counts = np.zeros(len(COLS), dtype=np.int64)
         self._qcounts = np.zeros((16, len(COLS)), dtype=np.int64)
         self._slots: dict[int, list] = {}
         self._heap: list[int] = []
-        self._pending: list[Delivery] = []
+        self._pending: list[list[Delivery]] = [[] for _ in range(nr)]
         self._read_cache = (None, None)
         self._now = float(t0)
         self._slot(_key(t0))[2] = True
 
     # -- public ------------------------------------------------------------------------------
-    def advance(self, t: float, robot_xy) -> list[Delivery]:
-        """Run every event up to ``t`` s with the robot's mote at ``robot_xy`` (m) meanwhile;
-        return the data messages the robot's mote received, in arrival order."""
+    def place(self, robot: int, robot_xy) -> None:
+        """Robot ``robot``'s mote is at ``robot_xy`` (m) from now on (its links follow)."""
+        x, y = float(robot_xy[0]), float(robot_xy[1])
+        old = self._robots_xy[robot]
+        if old is None or x != old[0] or y != old[1]:
+            self._robots_xy[robot] = xy = np.array([x, y])
+            if robot == 0:
+                self._robot_xy = xy
+            m, i = self.n_motes, self.n_motes + robot
+            row = self.channel.links_from(xy, self.positions)
+            self._links[i, :m] = row
+            self._links[:m, i] = row
+            if self.n_robots > 1:
+                others = [j for j in range(self.n_robots) if j != robot and self._robots_xy[j] is not None]
+                if others:
+                    pts = np.array([self._robots_xy[j] for j in others])
+                    near = self.channel.links_from(xy, pts)
+                    self._links[i, np.add(others, m)] = near
+                    self._links[np.add(others, m), i] = near
+
+    def advance(self, t: float, robot_xy, robot: int = 0) -> list[Delivery]:
+        """Run every event up to ``t`` s with robot ``robot``'s mote at ``robot_xy`` (m) meanwhile
+        (the others where ``place`` last put them); return the data messages that robot's mote
+        received, in arrival order."""
         if t < self._now - 1e-9:
             raise ValueError(f"t: time runs forward, got {t} after {self._now}")
-        x, y = float(robot_xy[0]), float(robot_xy[1])
-        if self._robot_xy is None or x != self._robot_xy[0] or y != self._robot_xy[1]:
-            self._robot_xy = xy = np.array([x, y])
-            row = self.channel.links_from(xy, self.positions)
-            self._links[-1, :-1] = row
-            self._links[:-1, -1] = row
+        self.place(robot, robot_xy)
         kt = _key(t)
         heap = self._heap
         while heap and heap[0] <= kt:
@@ -120,15 +161,57 @@ class SensorNetwork:
             self._process(k, self._slots.pop(k))
         if t > self._now:
             self._now = t
-        pending = self._pending
+        pending = self._pending[robot]
         if not pending or pending[0].arrival_time > t + 1e-9:
             return []
         n = 1
         while n < len(pending) and pending[n].arrival_time <= t + 1e-9:
             n += 1
-        out, self._pending = pending[:n], pending[n:]
-        self._add(COL_DELIVERED, np.fromiter((d.query for d in out), dtype=np.int64, count=n))
+        out, self._pending[robot] = pending[:n], pending[n:]
+        self._add(COL_DELIVERED, np.fromiter((d.query if d.query >= 0 else d.via for d in out), dtype=np.int64, count=n))
         return out
+
+    def share(self, t: float, robot: int, to: int, readings) -> int:
+        """Robot ``robot``'s mote sends ``readings`` (tuples: mote id, degC, measurement time s,
+        border flag) toward robot ``to`` at ``t`` s, along the newest live tree of ``to`` it has
+        joined; returns the share packets sent (0 when it is in none of ``to``'s trees)."""
+        readings = list(readings)
+        if not readings or robot == to:
+            return 0
+        best = None
+        for q in reversed(self.robot_queries[to]):
+            s = q.id % self._R
+            if self._ring_q[s] != q.id:
+                break
+            if t < q.t_end and self._rparent[s, robot] != NO_PARENT:
+                best = q
+                break
+        if best is None:
+            return 0
+        s = best.id % self._R
+        cap = share_capacity(self.config.payload_bytes)
+        chunks = [tuple(readings[i: i + cap]) for i in range(0, len(readings), cap)]
+        n = len(chunks)
+        payload = np.empty(n, dtype=object)
+        payload[:] = chunks
+        node = self.n_motes + robot
+        b = _batch(np.full(n, node), SHARE, np.full(n, best.id), np.full(n, t), np.zeros(n), np.zeros(n, bool),
+                   np.ones(n, bool), np.full(n, self._rparent[s, robot]), payload, np.zeros(n, np.int64),
+                   np.full(n, self._rdepth[s, robot]), origin=np.full(n, node), n_motes=self.n_motes)
+        self._slot(_key(t) + self._rd_us)[1].append(b)
+        return n
+
+    def retire(self, robot: int) -> None:
+        """Robot ``robot``'s mote issues no more queries (it still hears and relays)."""
+        self._retired[robot] = True
+
+    def robot_counts(self, robot: int) -> MessageCounts:
+        """The counts of robot ``robot``'s own queries (see the module docstring)."""
+        if self.n_robots == 1:
+            return self.counts
+        ids = [q.id for q in self.robot_queries[robot]]
+        row = self._qcounts[ids].sum(axis=0) if ids else np.zeros(len(COLS), np.int64)
+        return MessageCounts.from_row(row, self.config.tx_energy_mj, self.config.rx_energy_mj)
 
     @property
     def counts(self) -> MessageCounts:
@@ -160,7 +243,7 @@ class SensorNetwork:
         ROOT_PARENT (-2) for the robot's mote, NO_PARENT (-1) when not in the tree."""
         s = self._ring_slot(query)
         p = self._parent[s].copy()
-        p[p == self.n_motes] = ROOT_PARENT
+        p[p >= self.n_motes] = ROOT_PARENT
         return p
 
     def depths(self, query: int | None = None) -> np.ndarray:
@@ -170,7 +253,7 @@ class SensorNetwork:
     def kill(self, ids, t: float) -> None:
         """Break motes ``ids`` at time ``t`` s (they neither send nor receive afterwards)."""
         self.failures.break_motes(ids, t)
-        self._fail[:-1] = self.failures.fail_time
+        self._fail[:self.n_motes] = self.failures.fail_time
 
     def set_lying(self, ids, mode: str, value: float) -> None:
         """Make motes ``ids`` lie: ``stuck`` at ``value`` degC or ``offset`` by ``value`` degC."""
@@ -207,22 +290,32 @@ class SensorNetwork:
 
     def _issue(self, t: float, k: int) -> None:
         cfg = self.config
-        qid = len(self.queries)
-        q = Query(qid, t, (float(self._robot_xy[0]), float(self._robot_xy[1])), cfg.query_range, t + cfg.dt, cfg.t_p)
-        self.queries.append(q)
-        s = qid % self._R
-        self._ring_q[s], self._ring_tr[s], self._ring_end[s] = qid, t, q.t_end
-        self._joined[s] = False
-        self._parent[s] = NO_PARENT
-        self._depth[s] = -1
-        self._disc[s] = q.contains(self.positions)
-        if qid >= len(self._qcounts):
-            self._qcounts = np.vstack([self._qcounts, np.zeros_like(self._qcounts)])
         m = self.n_motes
-        batch = _batch(np.array([m]), QUERY, np.array([qid]), np.array([t]), np.zeros(1),
-                       np.zeros(1, bool), np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64),
-                       np.zeros(1, np.int64), n_motes=m)
-        self._slot(k + self._rd_us)[1].append(batch)
+        for robot in range(self.n_robots):
+            if self._retired[robot]:
+                continue
+            xy = self._robots_xy[robot]
+            if xy is None:
+                raise ValueError(f"robot {robot}: its mote was never placed")
+            qid = len(self.queries)
+            q = Query(qid, t, (float(xy[0]), float(xy[1])), self.query_ranges[robot], t + cfg.dt, cfg.t_p, robot)
+            if self.n_robots > 1:
+                self.queries.append(q)
+            self.robot_queries[robot].append(q)
+            s = qid % self._R
+            self._ring_q[s], self._ring_tr[s], self._ring_end[s] = qid, t, q.t_end
+            self._joined[s] = False
+            self._parent[s] = NO_PARENT
+            self._depth[s] = -1
+            self._rparent[s] = NO_PARENT
+            self._rdepth[s] = -1
+            self._disc[s] = q.contains(self.positions)
+            if qid >= len(self._qcounts):
+                self._qcounts = np.vstack([self._qcounts, np.zeros_like(self._qcounts)])
+            batch = _batch(np.array([m + robot]), QUERY, np.array([qid]), np.array([t]), np.zeros(1),
+                           np.zeros(1, bool), np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64),
+                           np.zeros(1, np.int64), n_motes=m)
+            self._slot(k + self._rd_us)[1].append(batch)
         self._slot(k + _key(cfg.query_period))[2] = True
 
     def _read(self, t: float) -> np.ndarray:
@@ -232,7 +325,7 @@ class SensorNetwork:
         if temps.shape != (self.n_motes,):
             raise ValueError(f"read_temperature: expected {self.n_motes} readings, got {temps.shape}")
         self.failures.observe(t, temps)
-        self._fail[:-1] = self.failures.fail_time
+        self._fail[:self.n_motes] = self.failures.fail_time
         self._read_cache = (t, temps)
         return temps
 
@@ -267,7 +360,7 @@ class SensorNetwork:
         self._count(kind, b[_W], q)  # transmissions, by kind and why
         ti, rj, tried = self.channel.receive(self._links, sender, self._fail > t, self.rng)
         qr = q[ti]
-        to_robot = rj == m
+        to_robot = rj >= m
         self._add(COL_RX, qr)
         self._add(COL_ROBOT_RX, qr[to_robot])
         self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
@@ -275,11 +368,17 @@ class SensorNetwork:
         snd = sender[ti]
         mote_rx = ~to_robot
         is_data = k == DATA
-        self.logic.heard(rj[mote_rx], snd[mote_rx], t, is_data[mote_rx], b[_T][ti][mote_rx])
+        multi = self.n_robots > 1
+        self.logic.heard(rj[mote_rx], np.minimum(snd[mote_rx], m) if multi else snd[mote_rx], t, is_data[mote_rx],
+                         b[_T][ti][mote_rx])
         mq = (k == QUERY) & mote_rx
         if mq.any():
             self._join(t, b, ti[mq], rj[mq])
-        mdat = mote_rx & (k != QUERY)  # data and forwards heard by motes: liveness evidence
+        if multi:
+            rq = (k == QUERY) & to_robot
+            if rq.any():
+                self._join_robots(t, b, ti[rq], rj[rq] - m)
+        mdat = mote_rx & (k != QUERY) & (k != SHARE)  # data and forwards heard by motes: liveness evidence
         if mdat.any() and self.logic.border_mode:
             di = ti[mdat]
             self.logic.overheard(rj[mdat], b[_O][di], b[_LV][di], b[_AE][di], b[_RT][di],
@@ -291,30 +390,40 @@ class SensorNetwork:
         at_mote = r < m
         if at_mote.any():
             am, rm = a[at_mote], r[at_mote]
-            self.logic.addressed(rm, sender[am], q[am])
+            own = kind[am] != SHARE  # a child's own data: the parent takes note (not a robot's share)
+            self.logic.addressed(rm[own], sender[am][own], q[am][own])
             f = b[_F][am]
             if f.any():
                 am, rm = am[f], rm[f]
                 qa = q[am]
-                nb = (rm, np.full(len(rm), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
+                nk = np.where(kind[am] == SHARE, SHARE, FORWARD).astype(np.int8)
+                nb = (rm, nk, qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
                       b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
                       b[_LV][am], b[_AE][am])
                 self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
-        ar = a[~at_mote]
-        ar = ar[b[_F][ar]]  # the robot's mote hands on to its controller what a mote would forward
+        keep = ~at_mote
+        ar, robots = a[keep], r[keep] - m
+        fw = b[_F][ar]  # the robot's mote hands on to its controller what a mote would forward
+        ar, robots = ar[fw], robots[fw]
         if len(ar):
             arrival = t + self._proc
             pos = self.positions
             epoch_s = self.config.liveness_epoch
-            for i in ar.tolist():
+            for i, robot in zip(ar.tolist(), robots.tolist()):
                 o, qi = int(b[_O][i]), int(b[_Q][i])
+                if kind[i] == SHARE:
+                    self._pending[robot].extend(
+                        Delivery(int(mid), (float(pos[mid, 0]), float(pos[mid, 1])), float(temp), float(rt), arrival,
+                                 bool(border), hops=int(b[_H][i]) + 1, shared_by=o - m, via=qi)
+                        for mid, temp, rt, border in b[_MS][i])
+                    continue
                 qq = self.queries[qi]
                 lv = b[_LV][i]
                 alive = tuple(np.flatnonzero(lv).tolist()) if lv.any() else ()
                 since = float(b[_AE][i]) * epoch_s if alive else -math.inf
-                self._pending.append(Delivery(o, (float(pos[o, 0]), float(pos[o, 1])), float(b[_T][i]),
-                                              float(b[_RT][i]), arrival, bool(b[_B][i]), b[_MS][i],
-                                              int(b[_H][i]) + 1, qi, qq.center, qq.radius, alive, since))
+                self._pending[robot].append(Delivery(o, (float(pos[o, 0]), float(pos[o, 1])), float(b[_T][i]),
+                                                     float(b[_RT][i]), arrival, bool(b[_B][i]), b[_MS][i],
+                                                     int(b[_H][i]) + 1, qi, qq.center, qq.radius, alive, since))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
         cfg = self.config
@@ -345,12 +454,31 @@ class SensorNetwork:
                 self._slot(k_send + _key(i * cfg.t_p) + self._rd_us)[0].append((qq, motes))
                 i += 1
 
+    def _join_robots(self, t: float, b: tuple, qti: np.ndarray, robots: np.ndarray) -> None:
+        """Robots' motes that heard another robot's query join its tree as leaves (least depth)."""
+        q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]
+        slot = q % self._R
+        roots = np.fromiter((self.queries[i].robot for i in q.tolist()), dtype=np.int64, count=len(q))
+        ok = ((roots != robots) & (self._ring_q[slot] == q) & (self._rparent[slot, robots] == NO_PARENT)
+              & (t < self._ring_end[slot]))
+        for qq, ss, dd, rr, sl in sorted(zip(q[ok].tolist(), s[ok].tolist(), d[ok].tolist(), robots[ok].tolist(),
+                                             slot[ok].tolist()), key=lambda x: (x[2], x[1])):
+            if self._rparent[sl, rr] == NO_PARENT:
+                self._rparent[sl, rr] = ss
+                self._rdepth[sl, rr] = dd + 1
+
     # -- counting ----------------------------------------------------------------------------
     def _count(self, kind: np.ndarray, why: np.ndarray, q: np.ndarray) -> None:
         col = np.where(kind == QUERY, 0, np.where(kind == DATA, COL_DATA, COL_FORWARD) + why)
+        if self.n_robots > 1:
+            col = np.where(kind == SHARE, COL_SHARED, col)
         q0 = q[0]
         if (q == q0).all():  # the usual case: one query's packets
             c = np.bincount(col, minlength=COL_RX)
+            if len(c) > COL_RX:
+                self._qcounts[q0] += np.pad(c, (0, len(COLS) - len(c)))
+                self._counts += np.pad(c, (0, len(COLS) - len(c)))
+                return
             self._qcounts[q0, :COL_RX] += c
             self._counts[:COL_RX] += c
             return

@@ -183,11 +183,18 @@ class RobotWorld:
         self.timestep = float(timestep)
         self.mjcf_model = build_world_mjcf(env, timestep)
         self.physics = mjcf.Physics.from_mjcf_model(self.mjcf_model)
+        self._bind(ROBOT_PREFIX)
+        self.reset()
+        #: Radius (m) of the robot's plan-view footprint about its base (see ``footprint_radius``).
+        self.footprint_radius = footprint_radius()
+
+    def _bind(self, prefix: str) -> None:
+        """Find the robot whose elements carry ``prefix`` in ``self.physics``."""
         m = self.physics.model.ptr
         self._m, self._d = m, self.physics.data.ptr
 
         def nid(kind, name):
-            i = mujoco.mj_name2id(m, kind, ROBOT_PREFIX + name)
+            i = mujoco.mj_name2id(m, kind, prefix + name)
             if i < 0:
                 raise KeyError(f"robot model has no {kind.name} named {name!r}")
             return i
@@ -217,9 +224,6 @@ class RobotWorld:
             name = mujoco.mj_id2name(m, obj.mjOBJ_GEOM, g) or ""
             if name.startswith(("wall_", "obstacle_")):
                 self._is_solid[g] = True
-        self.reset()
-        #: Radius (m) of the robot's plan-view footprint about its base (see ``footprint_radius``).
-        self.footprint_radius = footprint_radius()
 
     # ----------------------------------------------------------------- state
     @property

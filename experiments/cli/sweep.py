@@ -18,6 +18,8 @@ def add_parser(sub) -> None:
     p.add_argument("--roadmaps", type=int, metavar="N", help="roadmaps per environment, roadmap seeds 0..N-1 (default 2)")
     p.add_argument("--strategies", metavar="LIST", help="comma list of onboard, spatiotemporal, border (default all)")
     p.add_argument("--ranges", metavar="LIST", help="query ranges in m, e.g. 15,20,50,global (default the paper's)")
+    p.add_argument("--robots", metavar="LIST", help="team sizes, e.g. 1,2,4 (run.robots; default 1)")
+    p.add_argument("--share", metavar="LIST", help="for teams: none, network or none,network (run.share; default none)")
     p.add_argument("--out", metavar="DIR", default="out/sweep", help="output folder (default out/sweep)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
@@ -45,11 +47,15 @@ def jobs_from_args(args):
     }
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers: must be >= 1, got {args.workers}")
+    team = {"robots": parse_robots(args.robots) if args.robots else (1,),
+            "shares": parse_shares(args.share) if args.share else ("none",)}
     if args.preset == "faults":
+        if args.robots or args.share:
+            raise ValueError("--robots/--share: not with --preset faults")
         return grid.fault_grid(**kw, base=base)
     defaults = {"envs": grid.PAPER_ENVS, "roadmaps": grid.PAPER_ROADMAPS, "strategies": STRATEGIES,
                 "ranges": grid.PAPER_RANGES}
-    return grid.grid(**{k: v if v is not None else defaults[k] for k, v in kw.items()}, base=base)
+    return grid.grid(**{k: v if v is not None else defaults[k] for k, v in kw.items()}, base=base, **team)
 
 
 def main(args) -> int:
@@ -124,4 +130,30 @@ def parse_strategies(text: str) -> list[str]:
     for s in out:
         if s not in STRATEGIES:
             raise ValueError(f"--strategies {text!r}: {s!r} is not one of {', '.join(STRATEGIES)}")
+    return out
+
+
+def parse_robots(text: str) -> tuple[int, ...]:
+    """``"1,2,4"`` -> team sizes (integers >= 1, no repeats)."""
+    out = []
+    for part in str(text).split(","):
+        part = part.strip()
+        if not part.isdigit() or int(part) < 1 or int(part) > 64:
+            raise ValueError(f"--robots {text!r}: {part!r} is not a team size in 1..64")
+        if int(part) in out:
+            raise ValueError(f"--robots {text!r}: {part} repeated")
+        out.append(int(part))
+    return tuple(out)
+
+
+def parse_shares(text: str) -> tuple[str, ...]:
+    """``"none,network"`` -> ``run.share`` modes."""
+    from experiments.config import SHARES
+
+    out = tuple(s.strip() for s in str(text).split(","))
+    for s in out:
+        if s not in SHARES:
+            raise ValueError(f"--share {text!r}: {s!r} is not one of {', '.join(SHARES)}")
+    if len(set(out)) != len(out):
+        raise ValueError(f"--share {text!r}: repeated")
     return out

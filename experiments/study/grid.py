@@ -5,6 +5,9 @@ The paper's grid (section 6.2) is environments 0..9 x two roadmaps (roadmap seed
 global) = 340 runs. Every run has a stable key built from its grid coordinates and a hash of its
 full config, so a resumed sweep can skip what is recorded and rows sort the same whatever order
 they finished in.
+
+Teams (``robots``, ``shares``): each run of the grid once per team size K and, for K > 1, per
+sharing mode (``run.share``); the rows then carry the tags ``robots`` and ``share``.
 """
 from __future__ import annotations
 
@@ -45,6 +48,8 @@ def run_key(cfg: dict, tags: dict) -> str:
     if run["strategy"] not in RANGELESS:
         r = run["query_range"]
         parts.append("rglobal" if math.isinf(r) else f"r{r:07.2f}")
+    if run.get("robots", 1) > 1:
+        parts.append(f"k{run['robots']:02d}-{run['share']}")
     digest = hashlib.sha256(dumps(cfg).encode()).hexdigest()[:10]
     parts += [f"s{run['seed']}", digest]
     return "-".join(parts)
@@ -52,15 +57,20 @@ def run_key(cfg: dict, tags: dict) -> str:
 
 def grid(envs: Iterable[str] = PAPER_ENVS, roadmaps: int = PAPER_ROADMAPS,
          strategies: Iterable[str] = STRATEGIES, ranges: Iterable[float] = PAPER_RANGES,
-         base: RunConfig | None = None, overrides: Iterable[str] = (), tags: dict | None = None) -> list[Job]:
+         base: RunConfig | None = None, overrides: Iterable[str] = (), tags: dict | None = None,
+         robots: Iterable[int] = (1,), shares: Iterable[str] = ("none",)) -> list[Job]:
     """The runs of a sweep, environment by environment (a strategy without queries, ``RANGELESS``,
     once per roadmap, not per range).
 
     ``base``: the config every run starts from (default ``RunConfig.default()``); ``overrides``:
     extra ``section.key=value`` strings applied to every run; ``tags``: extra labels for each row.
+    ``robots``: team sizes; ``shares``: ``run.share`` modes for teams (K = 1 runs once, "none").
     """
     if roadmaps < 1:
         raise ValueError(f"--roadmaps: must be >= 1, got {roadmaps}")
+    robots, shares = tuple(robots), tuple(shares)
+    teams = [(k, s) for k in robots for s in (shares if k > 1 else ("none",))]
+    team_tags = robots != (1,) or shares != ("none",)
     base = base if base is not None else RunConfig.default()
     overrides = list(overrides)
     if overrides:
@@ -70,13 +80,18 @@ def grid(envs: Iterable[str] = PAPER_ENVS, roadmaps: int = PAPER_ROADMAPS,
         for rm in range(roadmaps):
             for strategy in strategies:
                 for r in (ranges if strategy not in RANGELESS else (None,)):
-                    run = {"env": str(env), "strategy": strategy}
-                    if r is not None:
-                        run["query_range"] = float(r)
-                    cfg = base.replace("run", **run).replace("roadmap", seed=rm).to_dict()
-                    t = {"env": str(env), "roadmap": rm, "strategy": strategy,
-                         "range": strategy if r is None else range_label(r), **(tags or {})}
-                    jobs.append(Job(run_key(cfg, t), cfg, t))
+                    for k, share in teams:
+                        run = {"env": str(env), "strategy": strategy}
+                        if r is not None:
+                            run["query_range"] = float(r)
+                        if team_tags:
+                            run.update(robots=k, share=share)
+                        cfg = base.replace("run", **run).replace("roadmap", seed=rm).to_dict()
+                        t = {"env": str(env), "roadmap": rm, "strategy": strategy,
+                             "range": strategy if r is None else range_label(r), **(tags or {})}
+                        if team_tags:
+                            t.update(robots=k, share=share)
+                        jobs.append(Job(run_key(cfg, t), cfg, t))
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise ValueError("sweep grid: duplicate runs (repeated strategy or range?)")

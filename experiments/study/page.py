@@ -44,7 +44,7 @@ def context(rows: list[dict], out_dir: str | Path, source: str = "results.jsonl"
 
     out = Path(out_dir)
     rows = sorted(rows, key=lambda r: r["key"])
-    plain = [r for r in rows if not r["tags"].get("fault")]
+    plain = [r for r in rows if not r["tags"].get("fault") and int(r["tags"].get("robots", 1)) == 1]
     faulty = [r for r in rows if r["tags"].get("fault")]
     tabs = tables(plain) if plain else {}
     sections = []

@@ -11,7 +11,7 @@ In order, until ``k`` distinct runs are picked:
    its **worst failure** (destroyed before hotter-than-the-threshold, then highest peak base
    temperature).
 
-Only completed runs of the plain grid take part (no fault-preset rows, no software failures).
+Only completed one-robot runs of the plain grid take part (no fault-preset or team rows, no software failures).
 Ties are broken by key. A run picked for two reasons is picked once, under its first reason.
 """
 from __future__ import annotations
@@ -34,7 +34,8 @@ def video_name(key: str) -> str:
 
 
 def _eligible(rows: list[dict]) -> list[dict]:
-    return sorted((r for r in rows if r["status"] == "ok" and not r["tags"].get("fault")), key=lambda r: r["key"])
+    return sorted((r for r in rows if r["status"] == "ok" and not r["tags"].get("fault")
+                   and int(r["tags"].get("robots", 1)) == 1), key=lambda r: r["key"])
 
 
 def _peak(r: dict) -> float:

@@ -7,6 +7,8 @@ their verdicts: ``experiments.study.claims``; the page: ``experiments.study.page
 section 6 with what these runs measured, a verdict computed from the data (agrees / partly /
 disagrees / not measured) and the likely reason, also read off the data. Rows of the fault
 preset (``tags.fault``) get their own table instead: fault, runs, completed, success, messages.
+Rows of teams (``tags.robots`` > 1) enter only the section on teams (``experiments.study.teams``),
+written when the rows have several team sizes.
 
 Statistics: travel time is over runs that reached the goal (s); success rate over completed
 runs, spread = binomial standard error; messages = messages sent in the network per run, spread
@@ -66,7 +68,7 @@ def fault_markdown(table: list[dict]) -> str:
 def render(rows: list[dict], source: str = "results.jsonl") -> tuple[str, dict[str, list[dict]]]:
     """``report.md`` text and the Figure 5 tables, from rows (sorted by key for determinism)."""
     rows = sorted(rows, key=lambda r: r["key"])
-    plain = [r for r in rows if not r["tags"].get("fault")]
+    plain = [r for r in rows if not r["tags"].get("fault") and int(r["tags"].get("robots", 1)) == 1]
     faulty = [r for r in rows if r["tags"].get("fault")]
     failed = sum(r["status"] != "ok" for r in rows)
     out = ["# firenav sweep report", "",
@@ -105,6 +107,14 @@ def render(rows: list[dict], source: str = "results.jsonl") -> tuple[str, dict[s
                     f"- likely reason: {s['reason']}", ""]
     if faulty:
         out += ["## Fault matrix (`--preset faults`)", "", fault_markdown(fault_table(faulty)), ""]
+    from experiments.study.teams import team_markdown, team_rows, team_table
+
+    if len({int(r["tags"]["robots"]) for r in team_rows(rows)}) > 1:
+        out += ["## Several robots (`--robots`, `--share`)", "",
+                "Per team size K and sharing mode: robot success = successful robots / robots; team success = "
+                "runs in which every robot succeeded; messages / robot = the network's transmissions per run / K "
+                "(mean ± std); shared = share packets per run (each hop); robot collisions = control steps with "
+                "two robots touching.", "", team_markdown(team_table(rows)), ""]
     errors = [r for r in rows if r["status"] != "ok"]
     if errors:
         out += ["## Failed runs", "", "| key | error |", "|---|---|"]

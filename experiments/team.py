@@ -28,12 +28,15 @@ sends each other robot what it heard first-hand since it last reached it: per mo
 reading (mote id, degC, measurement time, border flag), in share packets along the newest live
 tree of the receiver it has joined (``SensorNetwork.share``: real hops, loss and delay, counted
 in ``messages.shared``); with no such tree the readings wait for the next period. A shared
-reading keeps its original measurement time; the receiver's ``RobotView`` keeps the newer of
-two readings of one mote, and the reading ages there like one of its own.
+reading keeps its original measurement time; the receiving robot's mote hands it on only if it
+is newer than what it already handed on for that mote (each one handed on costs
+``run.message_processing_time`` like a data message), and the ``RobotView`` keeps the newer of
+two readings of one mote, so the reading ages there like one of its own.
 
 Results (``Team.result``): ``robots`` (each robot's result, its ``start``, ``goal``,
-``robot_collisions``, ``yield_s``, ``shared_packets`` sent and ``shared_readings`` received,
-without the config), ``team`` (successes, mean travel time of the successes, messages in total
+``robot_collisions``, ``yield_s``, ``shared_packets`` sent, ``shared_readings`` received and
+handed to its controller and ``shared_stale`` received but dropped as not newer, without the
+config), ``team`` (successes, mean travel time of the successes, messages in total
 and per robot, shared packets, robot collisions), and the top-level keys of a one-robot result
 for the whole team: success, reached, safe: every robot; travel time and worst figures: the
 maximum; counts and durations: sums; messages: the network's totals; end reason, cause and
@@ -62,25 +65,38 @@ class SharedParts:
 
 class NetworkPort:
     """Robot ``robot``'s side of the team's ``SensorNetwork``: what an ``Episode`` uses of it.
-    It records the readings the robot's mote heard first-hand, for sharing."""
+    It records the readings the robot's mote heard first-hand, for sharing, and hands the
+    controller a shared reading only when it is newer than any reading of that mote the robot's
+    mote has handed on (an older one would cost controller time and change nothing)."""
 
     def __init__(self, network, robot: int):
         self.net, self.robot = network, robot
         self.heard: dict[int, tuple] = {}  # mote id -> (id, degC, measurement time s, border), first-hand
         self.first_hand: set[int] = set()  # motes it ever heard from through its own queries
-        self.shared_readings = 0  # readings received from other robots
+        self._newest: dict[int, float] = {}  # mote id -> newest measurement time handed on (s)
+        self.shared_readings = 0  # readings from other robots handed to the controller
+        self.shared_stale = 0  # ... and dropped by the robot's mote as not newer
 
     def advance(self, t: float, robot_xy):
         out = self.net.advance(t, robot_xy, robot=self.robot)
+        if not out:
+            return out
+        keep = []
+        newest = self._newest
         for d in out:
             if d.shared_by >= 0:
+                if d.reading_time <= newest.get(d.mote_id, -math.inf):
+                    self.shared_stale += 1
+                    continue
                 self.shared_readings += 1
-                continue
-            self.first_hand.add(d.mote_id)
-            old = self.heard.get(d.mote_id)
-            if old is None or d.reading_time > old[2]:
-                self.heard[d.mote_id] = (d.mote_id, d.temperature, d.reading_time, d.border)
-        return out
+            else:
+                self.first_hand.add(d.mote_id)
+                old = self.heard.get(d.mote_id)
+                if old is None or d.reading_time > old[2]:
+                    self.heard[d.mote_id] = (d.mote_id, d.temperature, d.reading_time, d.border)
+            newest[d.mote_id] = max(newest.get(d.mote_id, -math.inf), d.reading_time)
+            keep.append(d)
+        return keep
 
     @property
     def queries(self):
@@ -313,7 +329,8 @@ class Team:
             d.update(robot=k, start=list(self.starts[k]), goal=list(self.goals[k]),
                      robot_collisions=self.robot_collisions[k], yield_s=round(self.yield_s[k], 6),
                      shared_packets=self.shared_packets[k],
-                     shared_readings=self.ports[k].shared_readings if self.ports[k] is not None else 0)
+                     shared_readings=self.ports[k].shared_readings if self.ports[k] is not None else 0,
+                     shared_stale=self.ports[k].shared_stale if self.ports[k] is not None else 0)
             per.append(d)
         return team_result(per, self._network_messages(), self.team_collisions, self.cfg.to_dict(), self.error)
 

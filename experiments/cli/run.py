@@ -63,3 +63,10 @@ def print_summary(result: dict) -> None:
     for k in keys:
         v = result.get(k)
         print(f"{k:24s} {v:.2f}" if isinstance(v, float) else f"{k:24s} {v}")
+    for r in result.get("robots", ()):  # a team: one line per robot
+        print(f"robot {r['robot']:<18d} success {r['success']}, {r['end_reason']}, {r['travel_time_s']:.2f} s, "
+              f"{r['messages_sent']} messages, {r['robot_collisions']} robot contacts, yielded {r['yield_s']:.1f} s")
+    if "team" in result:
+        t = result["team"]
+        print(f"{'team':24s} {t['successes']}/{t['robots']} succeeded, {t['messages_sent_per_robot']:.0f} messages "
+              f"per robot, {t['shared_messages']} shared, {t['robot_collisions']} control steps with robots touching")

@@ -18,10 +18,16 @@ arena; an occupied slot is skipped.
 
 Keeping robots apart: priorities. Robot 0 goes first; a robot holds (zero twist) while a robot
 of higher priority that is not done is within ``run.yield_distance`` m and in front of it (in
-the half-plane ahead of its heading). The roadmap and the plans ignore the other robots: a
-robot 2 s away is not where a plan would place it, and the yield is immediate. A robot that a
-higher-priority one drives into head-on is not protected; the bodies then touch, which
-``robot_collisions`` counts (control steps with a MuJoCo contact between two robots' geoms).
+the half-plane ahead of its heading). Head-on, holding is not enough: when such a robot is also
+coming at it (the holder lies ahead of it, within its corridor of two footprints plus
+``run.collision_margin``), the lower robot steps aside, off that corridor, to the side it already
+leans to (the other if that is blocked; FCL-checked with its bare footprint), holds there and
+replans once the other has passed; and the higher one holds while a robot is in its corridor
+within two footprints plus 0.2 m ahead, so it never pushes one out of its way. The roadmap and
+the plans ignore the other robots: a robot 2 s away is not where a plan would place it, and
+the yield is immediate. What is left (a robot with nowhere to step, robots meeting side-on, a
+destroyed robot's body, which the others do not yield to) shows in ``robot_collisions``
+(control steps with a MuJoCo contact between two robots' geoms).
 
 Sharing (``run.share = "network"``): every data period (``network.t_p`` s) each robot's mote
 sends each other robot what it heard first-hand since it last reached it: per mote its newest
@@ -188,6 +194,11 @@ class Team:
         self.shared_packets = [0] * run.robots  # share packets each robot's mote originated
         self.yield_s = [0.0] * run.robots
         self.robot_collisions = [0] * run.robots  # control steps touching another robot
+        self._aside = [None] * run.robots  # the robot it is stepping aside for, while it does
+        self.collision = collision
+        r = collision.robot_radius
+        self._corridor = 2 * r + run.collision_margin  # m: half width of a robot's corridor to keep clear
+        self._stop = 2 * r + 0.2  # m: a robot holds with another in its corridor this near ahead
         self.team_collisions = 0  # control steps with any two robots touching
         self._retired = [False] * run.robots
         self._t = run.start_time
@@ -226,14 +237,19 @@ class Team:
         if self.sharing:
             self._share()
         for r, xy in live:
+            if self._aside[self.robots.index(r)] is not None:  # stepping aside: no replan until it is over
+                r.progress.last_replan, r.progress.urgent = r.t, False
             r.replan_if_due(xy)
         poses = [np.array(r.world.pose()) for r in self.robots]
         for r in self.robots:
             if r.done:
                 r.drive(0.0, 0.0)
-        for r, _ in live:
+        for r, xy in live:
             k = self.robots.index(r)
-            if self._must_yield(k, poses):
+            if self._steps_aside(k, poses, xy):
+                r.drive(*r.tracker.command(r.world.pose(), self.dt))
+                self.yield_s[k] += self.dt
+            elif self._must_yield(k, poses):
                 self.yield_s[k] += self.dt
                 r.drive(0.0, 0.0)
             else:
@@ -248,17 +264,73 @@ class Team:
                 if self.network is not None:
                     self.network.retire(k)
 
+    def _in_corridor(self, j: int, k: int, poses, reach: float) -> tuple[bool, float]:
+        """Whether robot k lies in robot j's corridor within ``reach`` m ahead of it, and its
+        signed offset (m, + to j's left) from j's heading line."""
+        x, y, yaw = poses[j]
+        h = np.array([math.cos(yaw), math.sin(yaw)])
+        rel = poses[k][:2] - (x, y)
+        along, side = float(rel @ h), float(h[0] * rel[1] - h[1] * rel[0])
+        return 0 < along < reach and abs(side) < self._corridor, side
+
+    def _threat(self, k: int, poses):
+        """A higher-priority robot coming at robot k head-on within the yield distance, or None."""
+        dist = self.cfg.run.yield_distance
+        for j in range(k):
+            if not self.robots[j].done and self._in_corridor(j, k, poses, dist)[0]:
+                return j
+        return None
+
+    def _steps_aside(self, k: int, poses, xy) -> bool:
+        """Robot k clears the corridor of a higher-priority robot coming at it (True while it
+        drives or holds there); when the other has passed it replans."""
+        if self.cfg.run.yield_distance <= 0:
+            return False
+        r = self.robots[k]
+        j = self._aside[k]
+        if j is not None:
+            if not self.robots[j].done and self._in_corridor(j, k, poses, self.cfg.run.yield_distance + 1.0)[0] \
+                    or not r.tracker.done and self._near(j, k, poses, self.cfg.run.yield_distance):
+                return True
+            self._aside[k] = None
+            r.replan(xy)
+            return False
+        j = self._threat(k, poses)
+        if j is None:
+            return False
+        _, side = self._in_corridor(j, k, poses, math.inf)
+        yaw = poses[j][2]
+        left = np.array([-math.sin(yaw), math.cos(yaw)])
+        first = 1.0 if side >= 0 else -1.0
+        back = np.array([math.cos(poses[k][2]), math.sin(poses[k][2])]) * -0.5
+        for sign in (first, -first):
+            shift = self._corridor + 0.1 - sign * side  # to just outside the corridor on that side
+            goal = np.asarray(xy) + sign * shift * left + back  # and back a little: it turns on the spot first
+            if self.collision.segment_free(xy, goal, self.collision.robot_radius):
+                self._aside[k] = j
+                r.tracker.set_path(np.array([xy, goal]))
+                return True
+        return False  # nowhere to step: hold (the yield rule) and let the other stop short
+
+    @staticmethod
+    def _near(j: int, k: int, poses, dist: float) -> bool:
+        return float(np.hypot(*(poses[j][:2] - poses[k][:2]))) < dist
+
     def _must_yield(self, k: int, poses) -> bool:
+        """Robot k holds: a higher-priority robot is near ahead of it, or any robot (of lower
+        priority, stepping aside) is in its own corridor just ahead."""
         dist = self.cfg.run.yield_distance
         if dist <= 0:
             return False
         x, y, yaw = poses[k]
         ahead = np.array([math.cos(yaw), math.sin(yaw)])
-        for j in range(k):
-            if self.robots[j].done:
+        for j in range(len(self.robots)):
+            if j == k or self.robots[j].done:
                 continue
             rel = poses[j][:2] - (x, y)
-            if float(np.hypot(*rel)) < dist and float(rel @ ahead) > 0:
+            if j < k and float(np.hypot(*rel)) < dist and float(rel @ ahead) > 0:
+                return True
+            if j > k and self._in_corridor(k, j, poses, self._stop)[0]:
                 return True
         return False
 

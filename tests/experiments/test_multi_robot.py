@@ -123,3 +123,16 @@ def test_too_crowded_a_room_is_one_line(room):
         from experiments.team import Team
 
         Team(room_config(room, robots=40, strategy="onboard"), bound=False)
+
+
+HEAD_ON = {"robots": 2, "strategy": "onboard", "start": [1.0, 4.0, 7.0, 4.0], "goal": [7.0, 4.0, 1.0, 4.0]}
+
+
+@pytest.mark.parametrize("yield_m, touch", [(2.0, False), (0.0, True)])
+def test_head_on_the_lower_priority_robot_steps_aside(room, yield_m, touch):
+    """Both on one line, facing each other: robot 1 leaves robot 0's corridor, then goes on;
+    without the rule (yield distance 0) they meet."""
+    r = run_episode(room_config(room, **HEAD_ON, yield_distance=yield_m), bound=False)
+    assert (r["robot_collisions"] > 0) == touch
+    if not touch:
+        assert r["success"] and r["robots"][1]["yield_s"] > 0 and r["robots"][0]["yield_s"] == 0

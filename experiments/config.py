@@ -73,7 +73,8 @@ class RunSection:
     ``start``/``goal``: [] (the environment's, the others spread ``robot_spacing`` m apart
     across the start-goal line), [x, y] (robot 0 there, the others spread about it) or 2K
     numbers [x0, y0, x1, y1, ...]. Robot k has priority over k+1 ...: a robot holds while a
-    robot of higher priority is within ``yield_distance`` m ahead of it (0 = never).
+    robot of higher priority is within ``yield_distance`` m ahead of it (0 = never); robot k sets
+    off ``k * depart_interval`` s after ``start_time``.
     ``query_ranges``: each robot's query range, m ([] = all ``query_range``). ``share``: one of
     SHARES.
     """
@@ -103,6 +104,7 @@ class RunSection:
     robots: int = 1  # robots in the team, each with its own start, goal, planner and mote
     share: str = "none"  # one of SHARES: what the robots tell each other
     robot_spacing: float = 2.0  # m between the team's default starts (and goals)
+    depart_interval: float = 0.0  # s: robot k sets off k times this after run.start_time (its mote is on from the start)
     yield_distance: float = 2.0  # m: hold while a higher-priority robot is this near ahead; 0 = never
     query_ranges: tuple[float, ...] = ()  # m, one per robot; empty = query_range for every robot
 
@@ -121,6 +123,11 @@ class RunSection:
             raise ValueError(f"run.share: must be one of {', '.join(SHARES)}, got {self.share!r}")
         if not (math.isfinite(self.robot_spacing) and self.robot_spacing > 0):
             raise ValueError(f"run.robot_spacing: must be a finite distance > 0 m, got {self.robot_spacing}")
+        if not (math.isfinite(self.depart_interval) and self.depart_interval >= 0):
+            raise ValueError(f"run.depart_interval: must be a finite time >= 0 s, got {self.depart_interval}")
+        if self.start_time + (self.robots - 1) * self.depart_interval >= self.end_time:
+            raise ValueError(f"run.depart_interval: the last robot would set off at or after run.end_time "
+                             f"({self.end_time:g} s)")
         if not self.yield_distance >= 0:
             raise ValueError(f"run.yield_distance: must be >= 0 m, got {self.yield_distance}")
         if len(self.query_ranges) not in (0, self.robots) or not all(r > 0 for r in self.query_ranges):

@@ -10,7 +10,9 @@ sharing, then each robot's ``control``, then one MuJoCo step for all. A robot th
 its goal, destroyed, stalled) stops its wheels and its mote stops querying (it still relays);
 the team is done when every robot is.
 
-Starts and goals (``team_positions``): ``run.start``/``run.goal`` as 2K numbers, or else robot 0
+Robot k sets off ``k * run.depart_interval`` s after ``run.start_time`` (its result's times count
+from then); until then its body stands at its start and its mote queries and listens, and its
+controller takes in what arrives. Starts and goals (``team_positions``): ``run.start``/``run.goal`` as 2K numbers, or else robot 0
 at the environment's start and goal (or the [x, y] given) and the others spread
 ``run.robot_spacing`` m apart across the start-goal line (offsets +s, -s, +2s, ...), each
 checked free of the obstacles (footprint plus ``run.collision_margin``, FCL) and inside the
@@ -39,13 +41,13 @@ is newer than what it already handed on for that mote (each one handed on costs
 ``run.message_processing_time`` like a data message), and the ``RobotView`` keeps the newer of
 two readings of one mote, so the reading ages there like one of its own.
 
-Results (``Team.result``): ``robots`` (each robot's result, its ``start``, ``goal``,
+Results (``Team.result``): ``robots`` (each robot's result, its ``start``, ``goal``, ``depart_s``,
 ``robot_collisions``, ``yield_s``, ``shared_packets`` sent, ``shared_readings`` received and
 handed to its controller and ``shared_stale`` received but dropped as not newer, without the
 config), ``team`` (successes, mean travel time of the successes, messages in total
 and per robot, shared packets, robot collisions), and the top-level keys of a one-robot result
-for the whole team: success, reached, safe: every robot; travel time and worst figures: the
-maximum; counts and durations: sums; messages: the network's totals; end reason, cause and
+for the whole team: success, reached, safe: every robot; travel time: from ``run.start_time``
+until the last robot ended; worst figures: the maximum; counts and durations: sums; messages: the network's totals; end reason, cause and
 the first-unsafe figures: those of the first robot that failed (robot 0 if none did).
 """
 from __future__ import annotations
@@ -148,9 +150,9 @@ def team_positions(run, env, collision) -> tuple[list[tuple[float, float]], list
     return spread(run.start, start0, "start"), spread(run.goal, goal0, "goal")
 
 
-def _member_config(cfg: RunConfig, start, goal, query_range: float) -> RunConfig:
+def _member_config(cfg: RunConfig, start, goal, query_range: float, depart: float) -> RunConfig:
     return cfg.replace("run", start=list(start), goal=list(goal), robots=1, share="none", query_ranges=[],
-                       query_range=query_range)
+                       query_range=query_range, start_time=depart, depart_interval=0.0)
 
 
 class Team:
@@ -170,7 +172,8 @@ class Team:
         collision = collision_world(cfg, self.env)
         self.starts, self.goals = team_positions(run, self.env, collision)
         ranges = list(run.query_ranges) or [run.query_range] * run.robots
-        member_cfgs = [_member_config(cfg, s, g, r) for s, g, r in zip(self.starts, self.goals, ranges)]  # checks each
+        departs = [run.start_time + k * run.depart_interval for k in range(run.robots)]
+        member_cfgs = [_member_config(cfg, *sgrd) for sgrd in zip(self.starts, self.goals, ranges, departs)]  # checks each
         self.world = FleetWorld(self.env, self.starts, self.goals, timestep=run.physics_dt)
         roadmap = Roadmap.build(collision, cfg.roadmap)
         self.network = None
@@ -186,6 +189,8 @@ class Team:
             Episode(mc, fire=self.fire, bound=bound, parts=SharedParts(self.world.bodies[k], collision, roadmap,
                                                                         self.ports[k]))
             for k, mc in enumerate(member_cfgs)]
+        for r in self.robots:  # its controller is on from the start, whenever it sets off
+            r.inbox.busy_until = run.start_time
         first = self.robots[0]
         self.n_sub, self.dt = first.n_sub, first.dt
         self.sharing = run.share == "network" and self.network is not None and run.robots > 1
@@ -218,21 +223,27 @@ class Team:
         """One control period for every robot still running; returns whether the team is done."""
         if self.done:
             return True
-        live = []
+        live, waiting = [], []
         for r in self.robots:
             if r.done:
+                continue
+            r.progress.t = self._t
+            if r.cfg.run.start_time > self._t + 1e-9:  # not yet set off: its mote listens
+                waiting.append(r)
                 continue
             xy = r.sense()
             if not r.check_end(xy):
                 live.append((r, xy))
         self._retire_finished()
-        if not live:
+        if not live and not waiting:
             self.end_reason = "all_done"
             return True
         if self.network is not None:
             for k, r in enumerate(self.robots):
                 self.network.place(k, r.world.mote_position())
         for r, _ in live:
+            r.receive()
+        for r in waiting:
             r.receive()
         if self.sharing:
             self._share()
@@ -242,7 +253,7 @@ class Team:
             r.replan_if_due(xy)
         poses = [np.array(r.world.pose()) for r in self.robots]
         for r in self.robots:
-            if r.done:
+            if r.done or r in waiting:
                 r.drive(0.0, 0.0)
         for r, xy in live:
             k = self.robots.index(r)
@@ -399,6 +410,7 @@ class Team:
             d = r.result().to_dict()
             del d["config"]
             d.update(robot=k, start=list(self.starts[k]), goal=list(self.goals[k]),
+                     depart_s=round(r.cfg.run.start_time - self.cfg.run.start_time, 6),
                      robot_collisions=self.robot_collisions[k], yield_s=round(self.yield_s[k], 6),
                      shared_packets=self.shared_packets[k],
                      shared_readings=self.ports[k].shared_readings if self.ports[k] is not None else 0,
@@ -432,7 +444,7 @@ def team_result(per: list[dict], messages: dict, collisions: int, config: dict, 
         "cause": lead["cause"],
         "safe_route_existed": None if None in existed else all(existed),
         "oracle_arrival_s": None if None in arrivals else max(arrivals),
-        "travel_time_s": max(d["travel_time_s"] for d in per),
+        "travel_time_s": round(max(d["depart_s"] + d["travel_time_s"] for d in per), 6),
         "path_length_m": total("path_length_m"),
         "max_temperature_c": max(d["max_temperature_c"] for d in per),
         "time_above_threshold_s": total("time_above_threshold_s"),

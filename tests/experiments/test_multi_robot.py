@@ -49,7 +49,7 @@ def test_two_robots_whose_straight_routes_cross_do_not_collide(room):
     assert r["success"] and r["team"]["successes"] == 2
     assert r["robot_collisions"] == 0 and all(p["robot_collisions"] == 0 for p in r["robots"])
     assert r["robots"][1]["yield_s"] > 0 and r["robots"][0]["yield_s"] == 0  # robot 1 gave way
-    assert r["travel_time_s"] == max(p["travel_time_s"] for p in r["robots"])
+    assert r["travel_time_s"] == max(p["travel_time_s"] for p in r["robots"])  # both set off at once
 
 
 def test_without_yielding_the_same_robots_do_collide(room):
@@ -58,12 +58,12 @@ def test_without_yielding_the_same_robots_do_collide(room):
 
 
 ROUTES = {"robots": 2, "strategy": "spatiotemporal", "start": [0.8, 1.0, 0.8, 6.5], "goal": [7.2, 1.0, 7.2, 6.5],
-          "query_ranges": [math.inf, 0.05], "yield_distance": 0.0}
+          "query_ranges": [math.inf, 0.05], "yield_distance": 0.0, "depart_interval": 10.0}
 
 
 def test_with_sharing_the_robot_behind_avoids_heat_it_never_queried(room):
-    """Robot 1's own query disc (5 cm) holds no mote; its lane runs through the hot square.
-    Robot 0 (global query, a cool lane) hears the square's mote and passes it on (no loss here:
+    """Robot 1 sets off 10 s after robot 0; its own query disc (5 cm) holds no mote; its lane runs
+    through the hot square. Robot 0 (global query, a cool lane) hears the square's mote and passes it on (no loss here:
     robot 0 joins robot 1's first tree for sure)."""
     keep = {}
     shared = run_episode(room_config(room, loss=0.0, **ROUTES, share="network"), bound=False, keep=keep)
@@ -75,6 +75,8 @@ def test_with_sharing_the_robot_behind_avoids_heat_it_never_queried(room):
     assert shared["robots"][1]["success"] and shared["robots"][1]["max_temperature_c"] < 70.0
     assert not alone["robots"][1]["safe"]  # without the news it drives into the square
     assert shared["robots"][0]["success"] and alone["robots"][0]["success"]
+    one = shared["robots"][1]  # its time counts from its departure
+    assert one["depart_s"] == 10.0 and shared["travel_time_s"] == pytest.approx(10.0 + one["travel_time_s"])
 
 
 def test_message_counts_add_up(room):
@@ -96,6 +98,8 @@ def test_message_counts_add_up(room):
     ({"yield_distance": -1.0}, "run.yield_distance"),
     ({"robots": 2, "query_ranges": [10.0]}, "run.query_ranges"),
     ({"robots": 2, "start": [1.0, 1.0, 2.0]}, "run.start"),
+    ({"depart_interval": -1.0}, "run.depart_interval"),
+    ({"robots": 3, "depart_interval": 2000.0}, "run.depart_interval"),
 ])
 def test_bad_team_settings_are_one_line(fields, says):
     with pytest.raises(ValueError) as exc:

@@ -125,9 +125,6 @@ class RunSection:
             raise ValueError(f"run.robot_spacing: must be a finite distance > 0 m, got {self.robot_spacing}")
         if not (math.isfinite(self.depart_interval) and self.depart_interval >= 0):
             raise ValueError(f"run.depart_interval: must be a finite time >= 0 s, got {self.depart_interval}")
-        if self.start_time + (self.robots - 1) * self.depart_interval >= self.end_time:
-            raise ValueError(f"run.depart_interval: the last robot would set off at or after run.end_time "
-                             f"({self.end_time:g} s)")
         if not self.yield_distance >= 0:
             raise ValueError(f"run.yield_distance: must be >= 0 m, got {self.yield_distance}")
         if len(self.query_ranges) not in (0, self.robots) or not all(r > 0 for r in self.query_ranges):
@@ -153,6 +150,9 @@ class RunSection:
             raise ValueError(f"run.message_processing_time: must be >= 0, got {self.message_processing_time}")
         if not 0 <= self.start_time < self.end_time:
             raise ValueError(f"run.start_time/end_time: need 0 <= start_time < end_time, got {self.start_time}, {self.end_time}")
+        if self.start_time + (self.robots - 1) * self.depart_interval >= self.end_time:
+            raise ValueError(f"run.depart_interval: the last robot would set off at or after run.end_time "
+                             f"({self.end_time:g} s)")
         if self.control_dt < self.physics_dt:
             raise ValueError("run.control_dt: must be at least run.physics_dt")
         self.environment()  # a bad id, name, file, start or goal raises a clear error

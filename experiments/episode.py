@@ -190,6 +190,9 @@ class Episode:
         cfg.validate()
         self.cfg = cfg
         run = cfg.run
+        if run.robots > 1:
+            raise ValueError(f"run.robots: an Episode drives one robot; {run.robots} run as an experiments.team.Team "
+                             "(run_episode does that)")
         self.env = run.environment()
         self.fire = fire if fire is not None else fire_for(self.env, cfg.fire, progress=False)
         if self.fire.t_end < run.end_time:

@@ -140,3 +140,10 @@ def test_head_on_the_lower_priority_robot_steps_aside(room, yield_m, touch):
     assert (r["robot_collisions"] > 0) == touch
     if not touch:
         assert r["success"] and r["robots"][1]["yield_s"] > 0 and r["robots"][0]["yield_s"] == 0
+
+
+def test_an_episode_is_one_robot():
+    from experiments.episode import Episode
+
+    with pytest.raises(ValueError, match="run.robots: an Episode drives one robot"):
+        Episode(RunConfig.default(robots=2), bound=False)

@@ -23,8 +23,9 @@ of higher priority that is not done is within ``run.yield_distance`` m and in fr
 the half-plane ahead of its heading). Head-on, holding is not enough: when such a robot is also
 coming at it (the holder lies ahead of it, within its corridor of two footprints plus
 ``run.collision_margin``), the lower robot steps aside, off that corridor, to the side it already
-leans to (the other if that is blocked; FCL-checked with its bare footprint), holds there and
-replans once the other has passed; and the higher one holds while a robot is in its corridor
+leans to (else the other side, else 1.5 m back the way it came; FCL-checked with its bare
+footprint), holds there and replans once the other has passed (or, backing off, once it is
+out of the other's way); and the higher one holds while a robot is in its corridor
 within two footprints plus 0.2 m ahead, so it never pushes one out of its way. The roadmap and
 the plans ignore the other robots: a robot 2 s away is not where a plan would place it, and
 the yield is immediate. What is left (a robot with nowhere to step, robots meeting side-on, a
@@ -300,28 +301,30 @@ class Team:
         r = self.robots[k]
         j = self._aside[k]
         if j is not None:
-            if not self.robots[j].done and self._in_corridor(j, k, poses, self.cfg.run.yield_distance + 1.0)[0] \
-                    or not r.tracker.done and self._near(j, k, poses, self.cfg.run.yield_distance):
-                return True
-            self._aside[k] = None
-            r.replan(xy)
-            return False
-        j = self._threat(k, poses)
+            if not r.tracker.done:
+                return True  # on its way aside
+            if self.robots[j].done or not self._in_corridor(j, k, poses, self.cfg.run.yield_distance + 1.0)[0]:
+                self._aside[k] = None  # out of the other's way (or it is done): go on
+                r.replan(xy)
+                return False
+            # still in the way where it stopped (it backed off): step aside again from here
+        j = self._threat(k, poses) if j is None else j
         if j is None:
             return False
         _, side = self._in_corridor(j, k, poses, math.inf)
         yaw = poses[j][2]
         left = np.array([-math.sin(yaw), math.cos(yaw)])
         first = 1.0 if side >= 0 else -1.0
-        back = np.array([math.cos(poses[k][2]), math.sin(poses[k][2])]) * -0.5
-        for sign in (first, -first):
-            shift = self._corridor + 0.1 - sign * side  # to just outside the corridor on that side
-            goal = np.asarray(xy) + sign * shift * left + back  # and back a little: it turns on the spot first
+        back = -np.array([math.cos(poses[k][2]), math.sin(poses[k][2])])
+        goals = [np.asarray(xy) + sign * (self._corridor + 0.1 - sign * side) * left + 0.5 * back  # just off the
+                 for sign in (first, -first)]  # corridor, and back a little: it turns on the spot first
+        goals.append(np.asarray(xy) + 1.5 * back)  # else back off along where it came from
+        for goal in goals:
             if self.collision.segment_free(xy, goal, self.collision.robot_radius):
                 self._aside[k] = j
                 r.tracker.set_path(np.array([xy, goal]))
                 return True
-        return False  # nowhere to step: hold (the yield rule) and let the other stop short
+        return False  # nowhere to go: hold (the yield rule); the other stops short
 
     @staticmethod
     def _near(j: int, k: int, poses, dist: float) -> bool:

@@ -104,7 +104,7 @@ class RunSection:
     robots: int = 1  # robots in the team, each with its own start, goal, planner and mote
     share: str = "none"  # one of SHARES: what the robots tell each other
     robot_spacing: float = 2.0  # m between the team's default starts (and goals)
-    depart_interval: float = 0.0  # s: robot k sets off k times this after run.start_time (its mote is on from the start)
+    depart_interval: float = 0.0  # s: robot k sets off k times this after run.start_time (its mote is on from then)
     yield_distance: float = 2.0  # m: hold while a higher-priority robot is this near ahead; 0 = never
     query_ranges: tuple[float, ...] = ()  # m, one per robot; empty = query_range for every robot
 

@@ -43,7 +43,8 @@ first reached the safety threshold decides between ``believed_safe`` and ``knowi
 run with no safe route on the true field at all (``experiments.bound``) is ``no_safe_route``.
 
 ``run_episode(cfg)`` returns the ``EpisodeResult`` as a JSON-able dict; the full config is in it,
-so ``RunConfig.from_dict(result["config"])`` reproduces the run.
+so ``RunConfig.from_dict(result["config"])`` reproduces the run. With ``run.robots`` > 1 it runs the
+robots as an ``experiments.team.Team`` (one ``Episode`` per robot on shared parts).
 
 What a video or a user may read off a running ``Episode``: ``cfg``, ``env``, ``fire``,
 ``world``, ``roadmap``, ``motes`` ((M, 2) m), ``network`` (None for on-board only),

@@ -12,7 +12,9 @@ the team is done when every robot is.
 
 Robot k sets off ``k * run.depart_interval`` s after ``run.start_time`` (its result's times count
 from then); until then its body stands at its start and its mote queries and listens, and its
-controller takes in what arrives. Starts and goals (``team_positions``): ``run.start``/``run.goal`` as 2K numbers, or else robot 0
+controller takes in what arrives.
+
+Starts and goals (``team_positions``): ``run.start``/``run.goal`` as 2K numbers, or else robot 0
 at the environment's start and goal (or the [x, y] given) and the others spread
 ``run.robot_spacing`` m apart across the start-goal line (offsets +s, -s, +2s, ...), each
 checked free of the obstacles (footprint plus ``run.collision_margin``, FCL) and inside the
@@ -48,8 +50,9 @@ handed to its controller and ``shared_stale`` received but dropped as not newer,
 config), ``team`` (successes, mean travel time of the successes, messages in total
 and per robot, shared packets, robot collisions), and the top-level keys of a one-robot result
 for the whole team: success, reached, safe: every robot; travel time: from ``run.start_time``
-until the last robot ended; worst figures: the maximum; counts and durations: sums; messages: the network's totals; end reason, cause and
-the first-unsafe figures: those of the first robot that failed (robot 0 if none did).
+until the last robot ended; worst figures: the maximum; counts and durations: sums; messages:
+the network's totals; end reason, cause and the first-unsafe figures: those of the first robot
+that failed (robot 0 if none did).
 """
 from __future__ import annotations
 
@@ -174,7 +177,8 @@ class Team:
         self.starts, self.goals = team_positions(run, self.env, collision)
         ranges = list(run.query_ranges) or [run.query_range] * run.robots
         departs = [run.start_time + k * run.depart_interval for k in range(run.robots)]
-        member_cfgs = [_member_config(cfg, *sgrd) for sgrd in zip(self.starts, self.goals, ranges, departs)]  # checks each
+        # one config per robot (each checked: a start or goal in an obstacle is one line)
+        member_cfgs = [_member_config(cfg, *sgrd) for sgrd in zip(self.starts, self.goals, ranges, departs)]
         self.world = FleetWorld(self.env, self.starts, self.goals, timestep=run.physics_dt)
         roadmap = Roadmap.build(collision, cfg.roadmap)
         self.network = None

@@ -168,7 +168,8 @@ class SensorNetwork:
         while n < len(pending) and pending[n].arrival_time <= t + 1e-9:
             n += 1
         out, self._pending[robot] = pending[:n], pending[n:]
-        self._add(COL_DELIVERED, np.fromiter((d.query if d.query >= 0 else d.via for d in out), dtype=np.int64, count=n))
+        qids = np.fromiter((d.query if d.query >= 0 else d.via for d in out), dtype=np.int64, count=n)
+        self._add(COL_DELIVERED, qids)
         return out
 
     def share(self, t: float, robot: int, to: int, readings) -> int:

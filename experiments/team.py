@@ -32,7 +32,7 @@ within two footprints plus 0.2 m ahead, so it never pushes one out of its way. T
 the plans ignore the other robots: a robot 2 s away is not where a plan would place it, and
 the yield is immediate. What is left (a robot with nowhere to step, robots meeting side-on, a
 destroyed robot's body, which the others do not yield to) shows in ``robot_collisions``
-(control steps with a MuJoCo contact between two robots' geoms).
+(control steps with a MuJoCo contact between two robots' geoms, one of them still running).
 
 Sharing (``run.share = "network"``): every data period (``network.t_p`` s) each robot's mote
 sends each other robot what it heard first-hand since it last reached it: per mote its newest
@@ -391,8 +391,8 @@ class Team:
             self.end_reason, self.error = "physics_instability", str(exc)
             return
         self._t = self.cfg.run.start_time + self.world.time
-        pairs = self.world.robot_contacts()
-        if pairs:
+        pairs = {p for p in self.world.robot_contacts() if not (self.robots[p[0]].done and self.robots[p[1]].done)}
+        if pairs:  # two finished robots at rest against each other are not counted
             self.team_collisions += 1
             for k in {k for p in pairs for k in p}:
                 self.robot_collisions[k] += 1

@@ -311,8 +311,8 @@ class Episode:
             self.end_reason = "reached_goal"
         elif self.base_temp >= run.robot_limit_c:
             self.end_reason = "destroyed"
-        elif p.t >= run.end_time - 0.5 * self.dt:  # MuJoCo's clock drifts by float sums
-            self.end_reason = "end_of_fire"
+        elif p.t >= run.end_time or p.t + 0.5 * self.dt > self.fire.t_end:  # MuJoCo's clock is a float
+            self.end_reason = "end_of_fire"  # sum: at the fire's last frame it may stop just short of it
         elif dist < p.best_dist - PROGRESS_M:
             p.best_dist, p.best_t = dist, p.t
         elif p.t - p.best_t > run.stall_timeout:

@@ -45,6 +45,11 @@ class PolicyConfig:
         over the fires of environments 10..14 is 0.06 m/s).
     burn_s: how long (s) a site is assumed to burn until hot spells have been observed (the
         75th percentile over the fires of environments 10..14 is about 450 s).
+    forget_missing: the wait policy forgets what it believed of a mote missing for this long (s;
+        inf: never): a mote the fire destroyed stays at the planner's missing temperature in the
+        paper's estimate for good, so no route through a burnt-out region would ever look safe;
+        once forgotten, the mote counts as never heard (its disc no longer covers the roadmap) and
+        the ring decides as the robot comes near. 450 s is the burn duration prior (``burn_s``).
     know_ignition: the robot knows where and when the fire started (the environment's ignition
         point at fire time 0: the paper's fire always starts at the centre); the predictive
         policy then dates the destruction of a mote it never heard, which it otherwise puts at
@@ -65,6 +70,7 @@ class PolicyConfig:
     front_speed: float = 0.06
     burn_s: float = 450.0
     know_ignition: bool = True
+    forget_missing: float = math.inf
 
     @property
     def safe_below(self) -> float:
@@ -86,6 +92,8 @@ class PolicyConfig:
         for name in ("speed", "max_edge", "time_step", "phase", "horizon", "front_speed", "burn_s"):
             if not number(name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        if not number("forget_missing", allow_inf=True) > 0:
+            raise ValueError(f"forget_missing must be > 0 s (or inf), got {self.forget_missing!r}")
         if not number("max_wait", allow_inf=True) > 0:
             raise ValueError(f"max_wait must be > 0 s (or inf), got {self.max_wait!r}")
         for name in ("margin", "wait_cost", "unsafe_cost", "trust"):

@@ -20,6 +20,7 @@ Units: m, s, degC.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -145,11 +146,30 @@ class WaitPlanner:
         self.collision = collision
         self.goal = self.paper.goal
         self.refuge = Refuge(self.paper, self.policy)
+        self._temps: np.ndarray | None = None
+        self._missing: np.ndarray | None = None
+        self._missing_since = np.full(len(np.asarray(mote_positions).reshape(-1, 2)), math.inf)  # fire time (s)
 
     def update_motes(self, temps, missing, times=None) -> None:
         """Latest reading (degC, NaN = never heard) and the missing mask of every mote (reading
-        times are not used)."""
-        self.paper.update_motes(temps, missing)
+        times are not used). With ``policy.forget_missing`` finite, the paper's planner gets them
+        at the next ``plan`` call, with the motes missing that long forgotten."""
+        if math.isinf(self.policy.forget_missing):
+            self.paper.update_motes(temps, missing)
+            return
+        self._temps = np.asarray(temps, float).reshape(-1).copy()
+        self._missing = np.asarray(missing, bool).reshape(-1).copy()
+
+    def _forget(self, t: float) -> None:
+        """Hand the paper's planner the latest readings, motes missing ``forget_missing`` s or
+        longer at fire time ``t`` (s) as never heard."""
+        if self._temps is None:
+            return
+        since = self._missing_since
+        since[~self._missing] = math.inf
+        since[self._missing & np.isinf(since)] = float(t)
+        gone = self._missing & (t - since >= self.policy.forget_missing)
+        self.paper.update_motes(np.where(gone, np.nan, self._temps), self._missing & ~gone)
 
     def add_onboard(self, positions, temps, t: float) -> None:
         self.paper.add_onboard(positions, temps, t)
@@ -157,4 +177,8 @@ class WaitPlanner:
     def plan(self, from_xy, t: float | None = None) -> PlanResult:
         """The paper's route when it is estimated below the threshold, else a wait at the nearest
         refuge (see the module docstring). ``t``: fire time (s), needed to time the wait."""
+        if not math.isinf(self.policy.forget_missing):
+            if t is None:
+                raise ValueError("wait planner: forget_missing needs the fire time t (s)")
+            self._forget(float(t))
         return self.refuge.decide(self.paper.plan(from_xy, t), from_xy, t)

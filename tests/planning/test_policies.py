@@ -277,3 +277,21 @@ def test_a_schedule_that_waits_for_good_ends_at_the_horizon_still_holding():
     assert np.allclose(pts[-1], [4.0, 0.0]) and pts[:, 0].max() == 4.0  # never drives the last step
     pts, times = robot_schedule(path, np.array([10.0, 22.0, 40.0, 40.0]), 10.0, 0.5, spacing=0.5, end=100.0)
     assert np.allclose(pts[-1], [8.0, 0.0]) and times[-1] == pytest.approx(48.0)
+
+
+def test_wait_forgets_motes_missing_longer_than_forget_missing():
+    """A wall of missing motes across the arena (how a burnt-out region looks) blocks every route
+    for good in the paper's estimate; with forget_missing the wait policy stops believing it."""
+    s = _Setup(arena=(0.0, 0.0, 60.0, 30.0), temp=lambda X, Y, t: np.full(X.shape, 20.0), t_end=10.0,
+               start=(5.0, 15.0), goal=(55.0, 15.0), n_nodes=60)
+    temps = np.full(len(s.motes), 25.0)
+    missing = np.isin(s.motes[:, 0], (30.0,))  # the column x = 30 m: no way round it
+    keeps, forgets = s.planner("wait"), s.planner("wait", forget_missing=300.0)
+    for pl in (keeps, forgets):
+        pl.update_motes(temps, missing, np.zeros(len(temps)))
+        assert pl.plan(s.start, 100.0).reason == WAITING  # newly missing: every route is hot
+    assert keeps.plan(s.start, 500.0).reason == WAITING
+    plan = forgets.plan(s.start, 500.0)  # 400 s missing: forgotten
+    assert plan.reason == "ok" and plan.max_temperature < THRESHOLD
+    with pytest.raises(ValueError, match="^forget_missing must be > 0 s"):
+        PolicyConfig(forget_missing=0.0).validate()

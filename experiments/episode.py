@@ -137,6 +137,8 @@ class EpisodeResult:
     first_unsafe_true_peak_c: float | None  # ... and its true peak
     replans_believed_safe_were_not: int  # replans whose route was estimated safe but truly hot
     wait_s: float  # s the plan held the robot (the waits of timed plans)
+    answers: dict | None  # answers meant for the robot vs delivered, and their age (network.simulator.answer_stats)
+    energy: dict | None  # per-mote energy (J) and network lifetime (network.simulator.energy)
     config: dict
 
     def to_dict(self) -> dict:
@@ -299,6 +301,8 @@ class Episode:
             return
         p = self.progress
         with self.timer("network"):
+            if self.cfg.network.pickup:  # queries name a pick-up point on the route ahead
+                self.network.set_route(self.path, self.cfg.run.max_speed)
             self.inbox.put(self.network.advance(p.t, self.world.mote_position()))
             usable = self.inbox.ready(p.t)
             if usable and not p.urgent:
@@ -538,6 +542,8 @@ class Episode:
             first_unsafe_true_peak_c=None if unsafe is None else _round(unsafe[2]),
             replans_believed_safe_were_not=fooled,
             wait_s=round(p.wait_s, 6),
+            answers=None if self.network is None else self.network.answer_stats(),
+            energy=None if self.network is None else self.network.energy(),
             config=self.cfg.to_dict(),
         )
 

@@ -39,6 +39,18 @@ class NetworkConfig:
     receiving at 3 V; a 36-byte TinyOS packet at 38.4 kbaud Manchester-coded (19.2 kbit/s) is
     15 ms on air, so 3 V * 12 mA * 15 ms = 0.54 mJ to send, 3 V * 8 mA * 15 ms = 0.36 mJ to
     receive (radio only: no preamble, idle listening, MAC back-off or CPU).
+    Pick-up points (``network.pickup``): with ``pickup`` on, each query names the mote nearest
+    the point of the robot's route it expects to reach ``pickup_lead`` s after the query's issue;
+    answers are routed to that mote, which holds them and hands them on when it hears the robot's
+    mote (which beacons every ``beacon_period`` s); held answers expire ``pickup_hold`` s after
+    the query's pick-up time.
+    Motes that sleep and make noise (``network.duty``, ``network.energy``): each reading gets
+    Gaussian noise of std ``noise_c`` degC; each mote's radio is awake ``awake_fraction`` of every
+    ``duty_period`` s (staggered per mote), and a packet for a sleeping mote waits for its next
+    wake-up. Energy per mote: the per-packet figures above, ``listen_mw`` mW while awake and idle
+    (3 V * 8 mA, the CC1000 receiving), ``sleep_mw`` mW asleep (3 V * 15 uA, the MICA2's sleep
+    current), each packet ``packet_airtime`` s on air; a mote's battery holds ``battery_j`` J
+    (2 AA alkaline cells in series: 2.5 Ah * 3 V = 27 kJ).
     """
 
     radio_range: float = 15.0
@@ -68,6 +80,17 @@ class NetworkConfig:
     payload_bytes: int = 29
     tx_energy_mj: float = 0.54
     rx_energy_mj: float = 0.36
+    pickup: bool = False
+    pickup_lead: float = 10.0  # s after a query's issue at which the robot expects to pass its pick-up point
+    pickup_hold: float = 60.0  # s after the pick-up time at which a held answer is dropped
+    beacon_period: float = 2.0  # s between the robot's mote's beacons (pick-up only)
+    noise_c: float = 0.0  # degC: std of the Gaussian noise on each reading
+    awake_fraction: float = 1.0  # fraction of each duty period a mote's radio is on
+    duty_period: float = 1.0  # s: one sleep/wake cycle
+    listen_mw: float = 24.0  # mW with the radio on and idle
+    sleep_mw: float = 0.045  # mW asleep
+    packet_airtime: float = 0.015  # s on air per packet
+    battery_j: float = 27000.0  # J per mote
 
     @property
     def hop_delay(self) -> float:
@@ -123,6 +146,19 @@ class NetworkConfig:
             bad("liveness_epoch", "must be a finite number of s > 0")
         if v >= (self.quiet_missing_after - 1) * self.query_period:
             bad("liveness_epoch", "must be shorter than (quiet_missing_after - 1) query periods, or listed motes go missing")
+        if not isinstance(self.pickup, bool):
+            bad("pickup", "must be true or false")
+        for name in ("pickup_lead", "listen_mw", "sleep_mw", "packet_airtime", "noise_c"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                bad(name, "must be a finite number >= 0")
+        for name in ("pickup_hold", "beacon_period", "duty_period", "battery_j"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                bad(name, "must be a finite number > 0")
+        v = self.awake_fraction
+        if not isinstance(v, (int, float)) or not 0.0 < v <= 1.0:
+            bad("awake_fraction", "must be in (0, 1]")
         v = self.payload_bytes
         if not isinstance(v, int) or isinstance(v, bool) or v < 16:
             bad("payload_bytes", "must be an integer >= 16 (a 10-byte header, missing ids and a bitmap)")

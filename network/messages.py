@@ -7,7 +7,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 QUERY, DATA, FORWARD = 0, 1, 2  # transmission kinds: query (re)broadcast, data origination, forward
-KIND_NAMES = ("query", "data", "forward")
+BEACON = 3  # the robot's mote's presence beacon (pick-up points only, network.pickup)
+KIND_NAMES = ("query", "data", "forward", "beacon")
 # why a data message travels (kept by its forwards): flag on (every spatiotemporal message), a
 # quiet mote's heartbeat, a flag-change notice after the flag turned off, or flag off and only
 # overheard (never forwarded)
@@ -76,7 +77,9 @@ def max_missing(payload_bytes: int) -> int:
 
 @dataclass(frozen=True)
 class Query:
-    """Q(qc, r, t_r, dt, t_p): centre (m), radius (m, inf = global), issue time and end (s)."""
+    """Q(qc, r, t_r, dt, t_p): centre (m), radius (m, inf = global), issue time and end (s);
+    with pick-up points (``network.pickup``) also the pick-up point (m), the time the robot
+    expects to be there (s) and the mote nearest it (-1: none)."""
 
     id: int
     t_r: float
@@ -84,6 +87,9 @@ class Query:
     radius: float
     t_end: float
     t_p: float
+    pickup: tuple[float, float] = (math.nan, math.nan)
+    pickup_time: float = math.nan
+    pickup_mote: int = -1
 
     def contains(self, positions: np.ndarray) -> np.ndarray:
         """Which ``(M, 2)`` positions lie inside the disc (all, for a global query)."""
@@ -111,14 +117,19 @@ class MessageCounts:
     - ``receptions``: every successful reception by a mote or the robot's mote (heard,
       overheard or addressed); ``robot_receptions`` those by the robot's mote; ``lost`` the
       receptions the channel dropped; ``delivered`` data messages handed to the robot's controller.
+    - ``beacon``: the robot's mote's beacons (``network.pickup``); ``wake_resends``: packets sent
+      again for neighbours that were asleep at the first transmission (``network.duty``). Both
+      0 unless those features are on; both count in ``transmissions`` (and energy), not in
+      ``passed``.
     - ``energy_mj`` (float) = transmissions * tx + receptions * rx, with the config's per-packet
       figures (mJ), the robot's mote included.
 
     Derived (also in ``to_dict``): ``data`` = all originations, ``forward`` = all forwards;
     ``passed`` = messages passed toward the robot, the paper's Figure 5c metric = query +
     every origination meant to be forwarded (flagged, heartbeat, flag change) + every forward;
-    ``transmissions`` = every radio transmission (energy) = ``passed + data_flag_off`` = query +
-    data + forward; ``sent`` = ``transmissions`` (the name earlier results used for it).
+    ``transmissions`` = every radio transmission (energy) = ``passed + data_flag_off`` (+ beacons
+    and wake resends) = query + data + forward (+ beacon + wake_resends); ``sent`` =
+    ``transmissions`` (the name earlier results used for it).
     A heartbeat or flag-change origination counts as passed although its flag is off: it is
     addressed to a parent that forwards it (from depth 1 it reaches the robot with no forward).
     """
@@ -135,6 +146,8 @@ class MessageCounts:
     robot_receptions: int = 0
     lost: int = 0
     delivered: int = 0
+    beacon: int = 0
+    wake_resends: int = 0
     energy_mj: float = field(default=0.0)
 
     @property
@@ -147,11 +160,11 @@ class MessageCounts:
 
     @property
     def passed(self) -> int:
-        return self.transmissions - self.data_flag_off
+        return self.query + self.data_flagged + self.data_heartbeat + self.data_flag_change + self.forward
 
     @property
     def transmissions(self) -> int:
-        return self.query + self.data + self.forward
+        return self.query + self.data + self.forward + self.beacon + self.wake_resends
 
     @property
     def sent(self) -> int:
@@ -173,9 +186,11 @@ class MessageCounts:
 
 # column order of the counting arrays in the simulator (MessageCounts' stored integer fields)
 COLS = ("query", "data_flagged", "data_heartbeat", "data_flag_change", "data_flag_off", "forward_flagged",
-        "forward_heartbeat", "forward_flag_change", "receptions", "robot_receptions", "lost", "delivered")
+        "forward_heartbeat", "forward_flag_change", "receptions", "robot_receptions", "lost", "delivered",
+        "beacon", "wake_resends")
 COL_DATA, COL_FORWARD = 1, 5  # first data / forward column; + FLAGGED, HEARTBEAT, FLAG_CHANGE(, FLAG_OFF)
 COL_RX, COL_ROBOT_RX, COL_LOST, COL_DELIVERED = 8, 9, 10, 11
+COL_BEACON, COL_WAKE = 12, 13
 
 
 _EMPTY = [np.empty(0, dtype=object)]

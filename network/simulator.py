@@ -21,6 +21,12 @@ mote or the robot's mote as it happens, ``lost`` for each link the channel dropp
 sends nothing. A data message is one packet whatever it carries (reading, missing ids, liveness
 bitmap: ``network.messages.data_layout`` says how it fits in the payload), counted once; every
 mote that hears a data message or a forward takes in its liveness bitmap (``network.mote``).
+
+Optional parts, all off by default (the defaults run exactly the model above): pick-up points
+(``network.pickup``: queries rooted at a mote on the robot's route that holds the answers),
+sensor noise (``noise_c``: Gaussian, from a child of the network's seed stream, so the loss draws
+stay those of a noiseless run), duty-cycled radios (``network.duty``: packets for a sleeping
+mote wait for it) and per-mote energy (``energy()``, ``network.energy``).
 """
 from __future__ import annotations
 
@@ -33,10 +39,13 @@ import numpy as np
 from network.channel import DiskChannel
 from network.config import NetworkConfig
 from network.failures import Failures
-from network.messages import (COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX, COLS, DATA,
-                              FLAGGED, FORWARD, QUERY, Delivery, MessageCounts, Query)
+from network.duty import DutyCycle
+from network.energy import energy_report, mote_energy_j
+from network.messages import (BEACON, COL_BEACON, COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX,
+                              COL_RX, COL_WAKE, COLS, DATA, FLAGGED, FORWARD, QUERY, Delivery, MessageCounts, Query)
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
+from network.pickup import HoldStore, nearest_mote, pickup_point
 
 OUTSIDE, ANSWERING, BORDER, QUIET, DEAD = 0, 1, 2, 3, 4  # mote_states() values
 #: The name of each mote_states() value, indexed by it (what a video colours and labels).
@@ -82,7 +91,11 @@ class SensorNetwork:
         hop = config.hop_delay
         self._rd_us = _key(config.radio_delay)
         self._proc = config.processing_delay
-        r = int(math.ceil((config.dt + (m + 2) * hop) / config.query_period)) + 2
+        self.duty = DutyCycle(m, config.awake_fraction, config.duty_period) if config.awake_fraction < 1.0 else None
+        if self.duty is not None:
+            hop += (1.0 - config.awake_fraction) * config.duty_period  # the longest wait for a wake-up
+        paths = 2 if config.pickup else 1  # the directed flood to the pick-up mote, then its tree
+        r = int(math.ceil((config.dt + paths * (m + 2) * hop) / config.query_period)) + 2
         self._R = r
         self._ring_q = np.full(r, -1, dtype=np.int64)
         self._ring_tr = np.full(r, math.inf)
@@ -98,8 +111,22 @@ class SensorNetwork:
         self._heap: list[int] = []
         self._pending: list[Delivery] = []
         self._read_cache = (None, None)
-        self._now = float(t0)
+        self._now = self.t0 = float(t0)
+        self._noise = self.rng.spawn(1)[0] if config.noise_c > 0 else None
+        self._tx = np.zeros(m + 1, dtype=np.int64)  # transmissions per node (the robot's mote last)
+        self._rx = np.zeros(m + 1, dtype=np.int64)  # receptions per node
+        self._pid = 0  # packets transmitted so far (identifies a packet waiting for wake-ups)
+        self._ages: list[float] = []  # s from reading to the robot's mote, per delivered message
+        self._route, self._speed = None, 0.0
+        self._pick = np.full(r, -1, dtype=np.int64)  # pick-up mote of each kept query
+        self._pick_xy = np.zeros((r, 2))
+        self._pick_t = np.full(r, math.inf)
+        self._geo = np.zeros((r, m), dtype=bool)  # relayed the query toward its pick-up mote
+        self.hold = HoldStore()
+        self._seen = np.full(m, -np.inf)  # s: when each mote last heard the robot's beacon
         self._slot(_key(t0))[2] = True
+        if config.pickup:
+            self._slot(_key(t0))[3] = True
 
     # -- public ------------------------------------------------------------------------------
     def advance(self, t: float, robot_xy) -> list[Delivery]:
@@ -128,7 +155,42 @@ class SensorNetwork:
             n += 1
         out, self._pending = pending[:n], pending[n:]
         self._add(COL_DELIVERED, np.fromiter((d.query for d in out), dtype=np.int64, count=n))
+        self._ages.extend(d.arrival_time - d.reading_time for d in out)
         return out
+
+    def set_route(self, route, speed: float) -> None:
+        """The route (K, 2) m the robot means to drive at ``speed`` m/s (pick-up points only)."""
+        self._route = None if route is None else np.asarray(route, dtype=float).reshape(-1, 2)
+        self._speed = float(speed)
+
+    def answer_stats(self) -> dict:
+        """Answers meant for the robot (originations sent to be forwarded: flagged, heartbeat and
+        flag-change data) against those handed to its controller, and their age at delivery (s
+        from reading to the robot's mote); with pick-up points, answers held, expired and left."""
+        c = self._counts
+        gen = int(c[COL_DATA] + c[COL_DATA + 1] + c[COL_DATA + 2])
+        got = int(c[COL_DELIVERED])
+        a = np.asarray(self._ages, dtype=float)
+        out = {"generated": gen, "delivered": got, "delivered_fraction": round(got / gen, 6) if gen else None,
+               "age_mean_s": round(float(a.mean()), 6) if len(a) else None,
+               "age_median_s": round(float(np.median(a)), 6) if len(a) else None,
+               "age_p90_s": round(float(np.quantile(a, 0.9)), 6) if len(a) else None}
+        if self.config.pickup:
+            out.update(held=self.hold.stored, expired=self.hold.expired, still_held=self.hold.left())
+        return out
+
+    def mote_energy(self) -> np.ndarray:
+        """(M,) J each mote spent from the start to now (or its death), ``network.energy``."""
+        m = self.n_motes
+        life = np.maximum(np.minimum(self.failures.fail_time, self._now) - self.t0, 0.0)
+        awake = life if self.duty is None else np.minimum(self.duty.awake_time(self.t0, self.t0 + life), life)
+        return mote_energy_j(self.config, self._tx[:m], self._rx[:m], awake, life)
+
+    def energy(self) -> dict:
+        """Total, mean and max per-mote energy (J) so far and the network's lifetime at that rate
+        (``network.energy.energy_report``); the robot's mote is not counted."""
+        life = np.maximum(np.minimum(self.failures.fail_time, self._now) - self.t0, 0.0)
+        return energy_report(self.config, self.mote_energy(), life)
 
     @property
     def counts(self) -> MessageCounts:
@@ -189,28 +251,42 @@ class SensorNetwork:
     def _slot(self, k: int) -> list:
         slot = self._slots.get(k)
         if slot is None:
-            slot = self._slots[k] = [[], [], False]  # originations, packet batches, query issue
+            slot = self._slots[k] = [[], [], False, False, []]  # originations, packet batches, query issue,
+            # beacon, receptions that waited for a wake-up
             heapq.heappush(self._heap, k)
         return slot
 
     def _process(self, k: int, slot: list) -> None:
         t = k / _US
-        orig, batches, issue = slot
+        orig, batches, issue, beacon, woken = slot
         if issue:
             self._issue(t, k)
+        if beacon:
+            self._beacon(t, k)
         if orig:
             b = self._originate((k - self._rd_us) / _US, orig)
             if b is not None:
                 batches.append(b)
         if batches:
             self._receive(t, batches[0] if len(batches) == 1 else _concat(batches))
+        if woken:
+            self._receive_woken(t, woken)
 
     def _issue(self, t: float, k: int) -> None:
         cfg = self.config
         qid = len(self.queries)
-        q = Query(qid, t, (float(self._robot_xy[0]), float(self._robot_xy[1])), cfg.query_range, t + cfg.dt, cfg.t_p)
-        self.queries.append(q)
         s = qid % self._R
+        dest = -1
+        pick = {}
+        if cfg.pickup:
+            pt, ahead = pickup_point(self._route, self._robot_xy, self._speed, cfg.pickup_lead)
+            dest = self._pick[s] = nearest_mote(self.positions, pt)
+            self._pick_xy[s], self._pick_t[s] = pt, t + ahead
+            self._geo[s] = False
+            pick = {"pickup": (float(pt[0]), float(pt[1])), "pickup_time": t + ahead, "pickup_mote": dest}
+        q = Query(qid, t, (float(self._robot_xy[0]), float(self._robot_xy[1])), cfg.query_range, t + cfg.dt, cfg.t_p,
+                  **pick)
+        self.queries.append(q)
         self._ring_q[s], self._ring_tr[s], self._ring_end[s] = qid, t, q.t_end
         self._joined[s] = False
         self._parent[s] = NO_PARENT
@@ -220,10 +296,19 @@ class SensorNetwork:
             self._qcounts = np.vstack([self._qcounts, np.zeros_like(self._qcounts)])
         m = self.n_motes
         batch = _batch(np.array([m]), QUERY, np.array([qid]), np.array([t]), np.zeros(1),
-                       np.zeros(1, bool), np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64),
+                       np.zeros(1, bool), np.zeros(1, bool), np.array([dest]), _empty(1), np.zeros(1, np.int64),
                        np.zeros(1, np.int64), n_motes=m)
         self._slot(k + self._rd_us)[1].append(batch)
         self._slot(k + _key(cfg.query_period))[2] = True
+
+    def _beacon(self, t: float, k: int) -> None:
+        """The robot's mote announces itself (pick-up points): heard, a holder hands on its answers."""
+        m = self.n_motes
+        q = max(len(self.queries) - 1, 0)
+        b = _batch(np.array([m]), BEACON, np.array([q]), np.array([t]), np.zeros(1), np.zeros(1, bool),
+                   np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64), np.zeros(1, np.int64), n_motes=m)
+        self._slot(k + self._rd_us)[1].append(b)
+        self._slot(k + _key(self.config.beacon_period))[3] = True
 
     def _read(self, t: float) -> np.ndarray:
         if self._read_cache[0] == t:
@@ -245,14 +330,55 @@ class SensorNetwork:
             motes, qs = motes[ok], qs[ok]
         if not len(motes):
             return None
-        readings = self.failures.reported(motes, temps[motes])
+        sensed = temps[motes]
+        if self._noise is not None:
+            sensed = sensed + self._noise.normal(0.0, self.config.noise_c, len(motes))
+        readings = self.failures.reported(motes, sensed)
         s = qs % self._R
         flag, fwd, why, missing, alive, epoch = self.logic.originate(motes, qs, readings, t_o, self._disc[s],
                                                                      self._depth[s, motes])
         n = len(motes)
-        return _batch(motes, DATA, qs, np.full(n, t_o), readings, flag, fwd, self._parent[s, motes],
-                      missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
-                      alive=alive, epoch=epoch)
+        b = _batch(motes, DATA, qs, np.full(n, t_o), readings, flag, fwd, self._parent[s, motes],
+                   missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
+                   alive=alive, epoch=epoch)
+        if self.config.pickup:
+            own = fwd & (self._pick[s] == motes)  # a pick-up mote's own answers: kept, or sent straight on
+            if own.any():
+                i = np.flatnonzero(own)
+                rows = tuple(c[i] for c in b)
+                rows = rows[:_K] + (np.full(len(i), FORWARD, np.int8),) + rows[_K + 1:]
+                b[_D][i] = self._to_holder(t_o + self.config.radio_delay, motes[i], rows)
+        return b
+
+    def _to_holder(self, t: float, holders: np.ndarray, rows: tuple) -> np.ndarray:
+        """Pick-up motes ``holders`` got answers ``rows`` (forward packets they would send) at ``t``:
+        those whose holder heard the robot's beacon within a beacon period go on to the robot's
+        mote (returned destination ``n_motes``), the rest are held (destination: the holder)."""
+        m = self.n_motes
+        near = t - self._seen[holders] <= self.config.beacon_period + 1e-9
+        far = np.flatnonzero(~near)
+        if len(far):
+            hq = holders[far] * (len(self.queries) + 1) + rows[_Q][far]
+            for g in np.unique(hq).tolist():  # one batch per holder and query
+                i = far[hq == g]
+                h, q = int(holders[i[0]]), int(rows[_Q][i[0]])
+                held = tuple(c[i] for c in rows)
+                held = held[:_S] + (np.full(len(i), h, np.int64),) + held[_S + 1:]
+                self.hold.put(h, float(self._pick_t[q % self._R]) + self.config.pickup_hold, held)
+        return np.where(near, m, holders)
+
+    def _hand_on(self, t: float, holders: np.ndarray) -> None:
+        """Motes ``holders`` heard the robot's beacon at ``t``: each sends every answer it holds
+        to the robot's mote once, ``processing_delay`` later (expired ones are dropped)."""
+        self._seen[holders] = t
+        out = []
+        for h in np.unique(holders).tolist():
+            if self.hold.holding(h):
+                out += self.hold.take(h, t)
+        if out:
+            b = out[0] if len(out) == 1 else _concat(out)
+            b[_D][:] = self.n_motes
+            self._slot(_key(t + self._proc) + self._rd_us)[1].append(b)
 
     def _receive(self, t: float, b: tuple) -> None:
         m = self.n_motes
@@ -265,12 +391,55 @@ class SensorNetwork:
                 return
         kind, q = b[_K], b[_Q]
         self._count(kind, b[_W], q)  # transmissions, by kind and why
+        self._tx += np.bincount(sender, minlength=m + 1)
         ti, rj, tried = self.channel.receive(self._links, sender, self._fail > t, self.rng)
+        self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
+        if self.duty is not None and len(rj):
+            asleep = ~self.duty.awake(rj, t)
+            if asleep.any():
+                self._wait_for_wake(t, b, ti[asleep], rj[asleep])
+                ti, rj = ti[~asleep], rj[~asleep]
+        self._pid += len(sender)
+        self._handle(t, b, ti, rj)
+
+    def _wait_for_wake(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray) -> None:
+        """Receptions (packet ``ti`` of ``b`` by mote ``rj``) of sleeping motes: each sender sends
+        the packet again at the receiver's next wake-up (``network.duty``), landing a radio delay later."""
+        wake = self.duty.next_wake(rj, t - self.config.radio_delay)
+        keys = np.array([_key(w) for w in wake.tolist()], dtype=np.int64) + self._rd_us
+        for kk in np.unique(keys).tolist():
+            i = np.flatnonzero(keys == kk)
+            rows = tuple(c[ti[i]] for c in b)
+            self._slot(kk)[4].append((rows, rj[i], self._pid + ti[i]))
+
+    def _receive_woken(self, t: float, woken: list) -> None:
+        """The resends for motes that were asleep: one transmission per packet and wake-up
+        instant (its sender alive), received if the link still exists and the receiver is alive."""
+        b = _concat([w[0] for w in woken]) if len(woken) > 1 else woken[0][0]
+        rj = np.concatenate([w[1] for w in woken])
+        pid = np.concatenate([w[2] for w in woken])
+        sender = b[_S]
+        live = self._fail[sender] > t - self.config.radio_delay
+        _, first = np.unique(np.where(live, pid, -1), return_index=True)
+        first = first[live[first]]
+        self._add(COL_WAKE, b[_Q][first])
+        self._tx += np.bincount(sender[first], minlength=self.n_motes + 1)
+        ok = live & (self._fail[rj] > t) & self._links[sender, rj]
+        if not ok.all():
+            b = tuple(c[ok] for c in b)
+            rj = rj[ok]
+        if len(rj):
+            self._handle(t, b, np.arange(len(rj)), rj)
+
+    def _handle(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray) -> None:
+        """What the receivers ``rj`` do with packets ``ti`` of batch ``b`` landing at ``t``."""
+        m = self.n_motes
+        sender, kind, q = b[_S], b[_K], b[_Q]
         qr = q[ti]
         to_robot = rj == m
         self._add(COL_RX, qr)
         self._add(COL_ROBOT_RX, qr[to_robot])
-        self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
+        self._rx += np.bincount(rj, minlength=m + 1)
         k = kind[ti]
         snd = sender[ti]
         mote_rx = ~to_robot
@@ -278,13 +447,23 @@ class SensorNetwork:
         self.logic.heard(rj[mote_rx], snd[mote_rx], t, is_data[mote_rx], b[_T][ti][mote_rx])
         mq = (k == QUERY) & mote_rx
         if mq.any():
-            self._join(t, b, ti[mq], rj[mq])
-        mdat = mote_rx & (k != QUERY)  # data and forwards heard by motes: liveness evidence
+            geo = b[_D][ti] >= 0  # on its way to the pick-up mote
+            if self.config.pickup and (mq & geo).any():
+                self._toward_pickup(t, b, ti[mq & geo], rj[mq & geo])
+                mq &= ~geo
+            if mq.any():
+                self._join(t, b, ti[mq], rj[mq])
+        carried = (k == DATA) | (k == FORWARD)
+        if self.config.pickup:
+            mb = (k == BEACON) & mote_rx
+            if mb.any():
+                self._hand_on(t, rj[mb])
+        mdat = mote_rx & carried  # data and forwards heard by motes: liveness evidence
         if mdat.any() and self.logic.border_mode:
             di = ti[mdat]
             self.logic.overheard(rj[mdat], b[_O][di], b[_LV][di], b[_AE][di], b[_RT][di],
                                  ~b[_B][di] & (b[_T][di] < self.config.border_threshold), k[mdat] == DATA)
-        md = (k != QUERY) & (rj == b[_D][ti])
+        md = carried & (rj == b[_D][ti])
         if not md.any():
             return
         a, r = ti[md], rj[md]
@@ -299,7 +478,15 @@ class SensorNetwork:
                 nb = (rm, np.full(len(rm), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
                       b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
                       b[_LV][am], b[_AE][am])
-                self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
+                if self.config.pickup:
+                    at_pick = self._pick[qa % self._R] == rm  # the answers' pick-up mote: hold or hand on
+                    if at_pick.any():
+                        i = np.flatnonzero(at_pick)
+                        nb[_D][i] = self._to_holder(t + self._proc, rm[i], tuple(c[i] for c in nb))
+                        keep = nb[_D] != rm
+                        nb = tuple(c[keep] for c in nb)
+                if len(nb[0]):
+                    self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         ar = a[~at_mote]
         ar = ar[b[_F][ar]]  # the robot's mote hands on to its controller what a mote would forward
         if len(ar):
@@ -331,12 +518,20 @@ class SensorNetwork:
         self._joined[slot, r] = True
         self._parent[slot, r] = s
         self._depth[slot, r] = d + 1
+        self._flood_and_answer(t, q, r, d + 1)
+
+    def _flood_and_answer(self, t: float, q: np.ndarray, r: np.ndarray, depth: np.ndarray) -> None:
+        """Motes ``r`` joined queries ``q`` at ``t`` at hop ``depth``: they rebroadcast the query
+        and answer it every ``t_p`` s until its end (those inside its disc)."""
+        cfg = self.config
         n = len(r)
         t_send = t + self._proc
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
             _batch(r, QUERY, q, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
-                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), d + 1, n_motes=self.n_motes))
+                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), depth, n_motes=self.n_motes))
+        inside = self._disc[q % self._R, r]
+        q, r = q[inside], r[inside]
         for qq in np.unique(q).tolist():
             motes = r[q == qq]
             t_end = self._ring_end[qq % self._R]
@@ -345,11 +540,43 @@ class SensorNetwork:
                 self._slot(k_send + _key(i * cfg.t_p) + self._rd_us)[0].append((qq, motes))
                 i += 1
 
+    def _toward_pickup(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
+        """Query packets ``qti`` on their way to their pick-up mote, heard by motes ``r``: the
+        pick-up mote becomes the root of the query's tree and floods it; any other mote nearer the
+        pick-up point than the sender passes the packet on once (``network.pickup``)."""
+        q, target, snd = b[_Q][qti], b[_D][qti], b[_S][qti]
+        slot = q % self._R
+        ok = (self._ring_q[slot] == q) & (t < self._ring_end[slot])
+        root = ok & (r == target) & ~self._joined[slot, r]
+        if root.any():
+            rq, rr = np.unique(np.stack([q[root], r[root]]), axis=1)
+            rs = rq % self._R
+            self._joined[rs, rr] = True
+            self._parent[rs, rr] = rr
+            self._depth[rs, rr] = 0
+            self._flood_and_answer(t, rq, rr, np.zeros(len(rr), np.int64))
+        pt = self._pick_xy[slot]
+        pos = np.vstack([self.positions, self._robot_xy[None, :]])
+        nearer = np.hypot(*(self.positions[r] - pt).T) < np.hypot(*(pos[snd] - pt).T)
+        go = ok & (r != target) & nearer & ~self._geo[slot, r]
+        if not go.any():
+            return
+        gq, gr = np.unique(np.stack([q[go], r[go]]), axis=1)
+        self._geo[gq % self._R, gr] = True
+        n = len(gr)
+        t_send = t + self._proc
+        self._slot(_key(t_send) + self._rd_us)[1].append(
+            _batch(gr, QUERY, gq, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
+                   self._pick[gq % self._R], _empty(n), np.zeros(n, np.int64), np.zeros(n, np.int64),
+                   n_motes=self.n_motes))
+
     # -- counting ----------------------------------------------------------------------------
     def _count(self, kind: np.ndarray, why: np.ndarray, q: np.ndarray) -> None:
         col = np.where(kind == QUERY, 0, np.where(kind == DATA, COL_DATA, COL_FORWARD) + why)
+        if self.config.pickup:
+            col = np.where(kind == BEACON, COL_BEACON, col)
         q0 = q[0]
-        if (q == q0).all():  # the usual case: one query's packets
+        if (q == q0).all() and col.max() < COL_RX:  # the usual case: one query's packets
             c = np.bincount(col, minlength=COL_RX)
             self._qcounts[q0, :COL_RX] += c
             self._counts[:COL_RX] += c

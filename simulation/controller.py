@@ -34,7 +34,7 @@ from simulation.polyline import Polyline
 
 #: Search bounds for each gain (lo, hi), inclusive; validation and a later tuner use them.
 GAIN_BOUNDS: dict[str, tuple[float, float]] = {
-    "max_speed": (0.05, 0.333),
+    "max_speed": (0.05, 1.2),  # up to the Pioneer 3-DX's top speed (the paper caps it at 0.333)
     "max_omega": (0.3, 5.0),
     "max_wheel_accel": (0.5, 30.0),
     "lookahead_min": (0.05, 1.0),

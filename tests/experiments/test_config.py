@@ -78,7 +78,7 @@ def test_derived_fields_follow_the_run():
     assert (cfg.oracle.speed, cfg.oracle.threshold) == (0.2, 60.0)
     assert cfg.controller.max_speed == 0.2  # the tracker drives at the run's speed cap
     # a cap the tracker cannot drive is refused naming the run field
-    one_line_error(lambda: RunConfig.default(max_speed=0.5), "run.max_speed", "0.333")
+    one_line_error(lambda: RunConfig.default(max_speed=1.5), "run.max_speed", "1.2")
 
 
 def test_unknown_sections_and_keys():

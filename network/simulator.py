@@ -179,6 +179,10 @@ class SensorNetwork:
             out.update(held=self.hold.stored, expired=self.hold.expired, still_held=self.hold.left())
         return out
 
+    def node_counts(self) -> tuple[np.ndarray, np.ndarray]:
+        """(M + 1,) transmissions and (M + 1,) receptions per node so far (the robot's mote last)."""
+        return self._tx.copy(), self._rx.copy()
+
     def mote_energy(self) -> np.ndarray:
         """(M,) J each mote spent from the start to now (or its death), ``network.energy``."""
         m = self.n_motes

@@ -408,8 +408,9 @@ class SensorNetwork:
 
     def _wait_for_wake(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray) -> None:
         """Receptions (packet ``ti`` of ``b`` by mote ``rj``) of sleeping motes: each sender sends
-        the packet again at the receiver's next wake-up (``network.duty``), landing a radio delay later."""
-        wake = self.duty.next_wake(rj, t - self.config.radio_delay)
+        the packet again at the receiver's next wake-up after ``t`` (``network.duty``), landing a
+        radio delay later."""
+        wake = self.duty.next_wake(rj, t)
         keys = np.array([_key(w) for w in wake.tolist()], dtype=np.int64) + self._rd_us
         for kk in np.unique(keys).tolist():
             i = np.flatnonzero(keys == kk)

@@ -6,11 +6,13 @@ query's issue, expects to be ``pickup_lead`` s later (the route's end when short
 time. The mote nearest the point is the query's *pick-up mote*. The robot's mote sends the query
 there first: every mote that hears it and lies nearer the point than its sender rebroadcasts it
 once (a directed flood, counted as query transmissions); the pick-up mote then floods the query
-and is the root of its tree, so answers climb toward it. It holds what reaches it (its own
-answers too) and hands each held answer once to the robot's mote when it hears the robot's
-beacon (every ``beacon_period`` s); an answer that reaches it within a beacon period of the
-last beacon it heard goes straight on to the robot's mote. A held answer not handed on by the
-pick-up time plus ``pickup_hold`` s is dropped (counted as expired).
+and is the root of its tree, so answers climb toward it. The robot's mote beacons every
+``beacon_period`` s; a mote that heard a beacon within the last beacon period sends an answer it
+originates or would forward straight to the robot's mote (one hop, as the robot's neighbours do
+without pick-up points); the others pass it up the tree. The pick-up mote holds what reaches it
+(its own answers too) and hands each held answer once to the robot's mote when it hears the
+robot's beacon. A held answer not handed on by the query's pick-up time plus ``pickup_hold`` s
+is dropped (counted as expired). Like every other packet, the hand-on is not retransmitted.
 """
 from __future__ import annotations
 

@@ -346,30 +346,29 @@ class SensorNetwork:
                    missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
                    alive=alive, epoch=epoch)
         if self.config.pickup:
-            own = fwd & (self._pick[s] == motes)  # a pick-up mote's own answers: kept, or sent straight on
+            near = fwd & self._near_robot(t_o + self.config.radio_delay, motes)
+            b[_D][near] = self.n_motes  # straight to the robot's mote
+            own = fwd & ~near & (self._pick[s] == motes)  # a pick-up mote's own answers: kept
             if own.any():
                 i = np.flatnonzero(own)
                 rows = tuple(c[i] for c in b)
-                rows = rows[:_K] + (np.full(len(i), FORWARD, np.int8),) + rows[_K + 1:]
-                b[_D][i] = self._to_holder(t_o + self.config.radio_delay, motes[i], rows)
+                self._hold(motes[i], rows[:_K] + (np.full(len(i), FORWARD, np.int8),) + rows[_K + 1:])
         return b
 
-    def _to_holder(self, t: float, holders: np.ndarray, rows: tuple) -> np.ndarray:
-        """Pick-up motes ``holders`` got answers ``rows`` (forward packets they would send) at ``t``:
-        those whose holder heard the robot's beacon within a beacon period go on to the robot's
-        mote (returned destination ``n_motes``), the rest are held (destination: the holder)."""
-        m = self.n_motes
-        near = t - self._seen[holders] <= self.config.beacon_period + 1e-9
-        far = np.flatnonzero(~near)
-        if len(far):
-            hq = holders[far] * (len(self.queries) + 1) + rows[_Q][far]
-            for g in np.unique(hq).tolist():  # one batch per holder and query
-                i = far[hq == g]
-                h, q = int(holders[i[0]]), int(rows[_Q][i[0]])
-                held = tuple(c[i] for c in rows)
-                held = held[:_S] + (np.full(len(i), h, np.int64),) + held[_S + 1:]
-                self.hold.put(h, float(self._pick_t[q % self._R]) + self.config.pickup_hold, held)
-        return np.where(near, m, holders)
+    def _near_robot(self, t: float, ids: np.ndarray) -> np.ndarray:
+        """Whether motes ``ids`` heard the robot's beacon within a beacon period before ``t``."""
+        return t - self._seen[ids] <= self.config.beacon_period + 1e-9
+
+    def _hold(self, holders: np.ndarray, rows: tuple) -> None:
+        """Pick-up motes ``holders`` keep answers ``rows`` (the forward packets they will send),
+        until the query's pick-up time + ``pickup_hold``."""
+        hq = holders * (len(self.queries) + 1) + rows[_Q]
+        for g in np.unique(hq).tolist():  # one batch per holder and query
+            i = np.flatnonzero(hq == g)
+            h, q = int(holders[i[0]]), int(rows[_Q][i[0]])
+            held = tuple(c[i] for c in rows)
+            held = held[:_S] + (np.full(len(i), h, np.int64),) + held[_S + 1:]
+            self.hold.put(h, float(self._pick_t[q % self._R]) + self.config.pickup_hold, held)
 
     def _hand_on(self, t: float, holders: np.ndarray) -> None:
         """Motes ``holders`` heard the robot's beacon at ``t``: each sends every answer it holds
@@ -484,12 +483,12 @@ class SensorNetwork:
                       b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
                       b[_LV][am], b[_AE][am])
                 if self.config.pickup:
-                    at_pick = self._pick[qa % self._R] == rm  # the answers' pick-up mote: hold or hand on
+                    near = self._near_robot(t + self._proc, rm)
+                    nb[_D][near] = m  # the robot is in range: straight to its mote
+                    at_pick = ~near & (self._pick[qa % self._R] == rm)  # the answers' pick-up mote holds them
                     if at_pick.any():
-                        i = np.flatnonzero(at_pick)
-                        nb[_D][i] = self._to_holder(t + self._proc, rm[i], tuple(c[i] for c in nb))
-                        keep = nb[_D] != rm
-                        nb = tuple(c[keep] for c in nb)
+                        self._hold(rm[at_pick], tuple(c[at_pick] for c in nb))
+                        nb = tuple(c[~at_pick] for c in nb)
                 if len(nb[0]):
                     self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         ar = a[~at_mote]

@@ -508,7 +508,6 @@ class SensorNetwork:
                                               int(b[_H][i]) + 1, qi, qq.center, qq.radius, alive, since))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
-        cfg = self.config
         q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & ~self._joined[slot, r] & self._disc[slot, r] & (t < self._ring_end[slot])

@@ -112,7 +112,7 @@ def _common_envs(rows: list[dict]) -> list[dict]:
     """Per strategy and range, only the environments every (noise, awake) setting ran, so that
     the settings are compared on the same runs."""
     keep = []
-    for _, rs in _groups(rows, ("strategy", "range")).items():
+    for rs in _groups(rows, ("strategy", "range")).values():
         sets = [{r["tags"]["env"] for r in g} for g in _groups(rs, ("noise", "awake")).values()]
         common = set.intersection(*sets)
         keep += [r for r in rs if r["tags"]["env"] in common]

@@ -34,7 +34,7 @@ def test_schedules_are_staggered_and_awake_the_stated_fraction():
 
 
 def test_a_message_to_a_sleeping_mote_waits_for_it():
-    full, got_full = _run()
+    full, _ = _run()
     duty, got_duty = _run(awake_fraction=0.25, duty_period=3.0)  # 0.75 s awake in 3 s
     a_full, a_duty = full.answer_stats(), duty.answer_stats()
     # no loss: every answer of queries 0..8 (all landed by 100 s) gets through, none lost to sleep

@@ -33,7 +33,7 @@ def test_noise_has_the_configured_std_and_leaves_the_loss_draws_alone():
     assert [(d.mote_id, d.reading_time, d.arrival_time) for d in got_q] == \
            [(d.mote_id, d.reading_time, d.arrival_time) for d in got_n]
     assert quiet.counts.to_dict() == noisy.counts.to_dict()
-    again, got_a = _run(GRID, noise_c=2.0)  # deterministic from the seed
+    _, got_a = _run(GRID, noise_c=2.0)  # deterministic from the seed
     assert [d.temperature for d in got_a] == [d.temperature for d in got_n]
 
 

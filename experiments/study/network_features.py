@@ -55,7 +55,8 @@ def summarise(rows: list[dict]) -> dict:
             "max_mote_j": _mean(e["max_mote_j"] for e in en), "mean_mote_mw": _mean(power),
             "max_mote_mw": _mean(e["max_mote_w"] * 1000.0 for e in en),
             "lifetime_h_min": min(e["lifetime_h"] for e in en), "lifetime_h_median": float(np.median([e["lifetime_h"] for e in en])),
-            "travel_s": _mean(x["travel_time_s"] for x in res if x["success"])}
+            "travel_s": _mean(x["travel_time_s"] for x in res if x["success"]),
+            "speed": _mean(x["path_length_m"] / x["travel_time_s"] for x in res if x["travel_time_s"] > 0)}
 
 
 def _groups(rows, keys):
@@ -78,13 +79,15 @@ def pickup_section(rows: list[dict]) -> list[str]:
              "Answers = data originations meant for the robot (every spatiotemporal one; border-response: "
              "flagged, heartbeat and flag-change messages); delivered = those its mote received and handed "
              "to the controller, pooled over the runs. Age = s from the reading to the robot's mote, mean "
-             "over delivered answers; p90 = mean over runs of each run's 90th percentile.", "",
-             "| strategy | range | speed (m/s) | pick-up | success | 95 % CI | answers | delivered | fraction | age (s) | age p90 (s) | held | expired | sent |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "over delivered answers; p90 = mean over runs of each run's 90th percentile. Mean speed = path "
+             "length over travel time (m/s, mean over runs).", "",
+             "| strategy | range | top speed (m/s) | mean speed | pick-up | success | 95 % CI | answers | delivered | "
+             "fraction | age (s) | age p90 (s) | held | expired | sent |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     groups = _groups(rows, ("strategy", "range", "speed", "pickup"))
     table = {g: summarise(rs) for g, rs in groups.items()}
     for (st, rg, v, pk), s in table.items():
-        lines.append(f"| {st} | {rg} | {v:g} | {'on' if pk else 'off'} | {s['successes']}/{s['runs']} | "
+        lines.append(f"| {st} | {rg} | {v:g} | {_f(s['speed'])} | {'on' if pk else 'off'} | {s['successes']}/{s['runs']} | "
                      f"{s['ci95'][0]:.2f}-{s['ci95'][1]:.2f} | {s['generated']} | {s['delivered']} | {_f(s['fraction'], '{:.3f}')} | "
                      f"{_f(s['age_s'])} | {_f(s['age_p90_s'])} | {s['held'] if pk else '-'} | {s['expired'] if pk else '-'} | {s['sent']:.0f} |")
     lines += ["", "Delivered fraction with pick-up points over without, per strategy and speed:", ""]

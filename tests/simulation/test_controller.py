@@ -43,7 +43,7 @@ def test_gain_defaults_within_bounds_and_round_trip():
     ({"lookahed_min": 0.2}, "lookahed_min"),       # unknown key
     ({"max_speed": "fast"}, "max_speed"),          # wrong type
     ({"max_omega": True}, "max_omega"),            # bool is not a number
-    ({"max_speed": 0.5}, "max_speed"),             # above the paper's cap
+    ({"max_speed": 1.5}, "max_speed"),             # above the Pioneer 3-DX's top speed
     ({"decel": float("nan")}, "decel"),
     ({"lookahead_min": 0.5, "lookahead_max": 0.3}, "lookahead_max"),
 ])

@@ -19,14 +19,16 @@ from pathlib import Path
 import numpy as np
 
 from experiments.study.results import RESULTS_NAME, load_rows
+from network.config import NetworkConfig
 from experiments.study.tables import env_order, wilson
 from simulation.files import write_atomic
 
 
 def setting(row: dict) -> dict:
-    """What distinguishes a row: strategy, range tag, top speed (m/s), pick-up, noise (degC), awake fraction."""
+    """What distinguishes a row: strategy, range tag, loss, top speed (m/s), pick-up, noise (degC), awake fraction."""
     net, run = row["config"]["network"], row["config"]["run"]
-    return {"strategy": row["tags"]["strategy"], "range": row["tags"]["range"], "speed": float(run["max_speed"]),
+    return {"strategy": row["tags"]["strategy"], "range": row["tags"]["range"], "loss": float(net["loss"]),
+            "speed": float(run["max_speed"]),
             "pickup": bool(net.get("pickup", False)), "noise": float(net.get("noise_c", 0.0)),
             "awake": float(net.get("awake_fraction", 1.0))}
 
@@ -81,24 +83,33 @@ def pickup_section(rows: list[dict]) -> list[str]:
              "to the controller, pooled over the runs. Age = s from the reading to the robot's mote, mean "
              "over delivered answers; p90 = mean over runs of each run's 90th percentile. Mean speed = path "
              "length over travel time (m/s, mean over runs).", "",
-             "| strategy | range | top speed (m/s) | mean speed | pick-up | success | 95 % CI | answers | delivered | "
-             "fraction | age (s) | age p90 (s) | held | expired | sent |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    groups = _groups(rows, ("strategy", "range", "speed", "pickup"))
+             "| strategy | range | loss | top speed (m/s) | mean speed | pick-up | success | 95 % CI | answers | "
+             "delivered | fraction | age (s) | age p90 (s) | held | expired | sent |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    groups = _groups(rows, ("strategy", "range", "loss", "speed", "pickup"))
     table = {g: summarise(rs) for g, rs in groups.items()}
-    for (st, rg, v, pk), s in table.items():
-        lines.append(f"| {st} | {rg} | {v:g} | {_f(s['speed'])} | {'on' if pk else 'off'} | {s['successes']}/{s['runs']} | "
+    for (st, rg, ls, v, pk), s in table.items():
+        lines.append(f"| {st} | {rg} | {ls:g} | {v:g} | {_f(s['speed'])} | {'on' if pk else 'off'} | "
+                     f"{s['successes']}/{s['runs']} | "
                      f"{s['ci95'][0]:.2f}-{s['ci95'][1]:.2f} | {s['generated']} | {s['delivered']} | {_f(s['fraction'], '{:.3f}')} | "
                      f"{_f(s['age_s'])} | {_f(s['age_p90_s'])} | {s['held'] if pk else '-'} | {s['expired'] if pk else '-'} | {s['sent']:.0f} |")
-    lines += ["", "Delivered fraction with pick-up points over without, per strategy and speed:", ""]
-    for (st, rg, v, pk), s in table.items():
-        off = table.get((st, rg, v, False))
-        if pk and off and off["fraction"] and s["fraction"] is not None:
-            lines.append(f"- {st} {rg}, {v:g} m/s: {s['fraction']:.3f} / {off['fraction']:.3f} = "
-                         f"{s['fraction'] / off['fraction']:.2f}x")
+    lines += ["", "Delivered fraction with pick-up points over without (on the same environments), per "
+              "strategy, loss and speed:", ""]
+    for (st, rg, ls, v, pk), rs in groups.items():
+        off_rows = groups.get((st, rg, ls, v, False))
+        if not pk or not off_rows:
+            continue
+        envs = {r["tags"]["env"] for r in rs} & {r["tags"]["env"] for r in off_rows}
+        on = summarise([r for r in rs if r["tags"]["env"] in envs])
+        off = summarise([r for r in off_rows if r["tags"]["env"] in envs])
+        if on["fraction"] is not None and off["fraction"]:
+            lines.append(f"- {st} {rg}, loss {ls:g}, {v:g} m/s, {len(envs)} environments: {on['fraction']:.3f} / "
+                         f"{off['fraction']:.3f} = {on['fraction'] / off['fraction']:.2f}x; age {_f(on['age_s'])} s vs "
+                         f"{_f(off['age_s'])} s; successes {on['successes']} vs {off['successes']}")
     lines += ["", "Per environment (s = success, else the cause; delivered fraction):", ""]
     cats = list(groups)
-    lines += ["| env | " + " | ".join(f"{st} {rg} {v:g} {'on' if pk else 'off'}" for st, rg, v, pk in cats) + " |",
+    lines += ["| env | " + " | ".join(f"{st} {rg} loss {ls:g} {v:g} {'on' if pk else 'off'}" for st, rg, ls, v, pk in cats)
+              + " |",
               "|---|" + "---|" * len(cats)]
     envs = sorted({r["tags"]["env"] for r in rows}, key=env_order)
     for env in envs:
@@ -123,7 +134,8 @@ def _common_envs(rows: list[dict]) -> list[dict]:
 
 
 def sleep_noise_section(rows: list[dict]) -> list[str]:
-    rows = [r for r in rows if not setting(r)["pickup"] and setting(r)["speed"] < 0.34]
+    loss = NetworkConfig().loss
+    rows = [r for r in rows if not setting(r)["pickup"] and setting(r)["speed"] < 0.34 and setting(r)["loss"] == loss]
     if not rows:
         return []
     rows = _common_envs(rows)

@@ -123,11 +123,13 @@ def pickup_section(rows: list[dict]) -> list[str]:
 
 
 def _common_envs(rows: list[dict]) -> list[dict]:
-    """Per strategy and range, only the environments every (noise, awake) setting ran, so that
-    the settings are compared on the same runs."""
+    """Per strategy and range that ran more than one (noise, awake) setting, only the
+    environments every setting ran, so that the settings are compared on the same runs."""
     keep = []
     for rs in _groups(rows, ("strategy", "range")).values():
         sets = [{r["tags"]["env"] for r in g} for g in _groups(rs, ("noise", "awake")).values()]
+        if len(sets) < 2:
+            continue
         common = set.intersection(*sets)
         keep += [r for r in rs if r["tags"]["env"] in common]
     return keep

@@ -52,7 +52,10 @@ and per robot, shared packets, robot collisions), and the top-level keys of a on
 for the whole team: success, reached, safe: every robot; travel time: from ``run.start_time``
 until the last robot ended; worst figures: the maximum; counts and durations: sums; messages:
 the network's totals; end reason, cause and the first-unsafe figures: those of the first robot
-that failed (robot 0 if none did).
+that failed (robot 0 if none did). ``answers``: each robot's own (``SensorNetwork.answer_stats``
+of its queries), and at the top all robots' pooled; ``energy`` (per-mote energy and network
+lifetime, ``SensorNetwork.energy``): once for the team's network at the top, None per robot.
+Pick-up points (``network.pickup``) need one robot: a team with them is refused.
 """
 from __future__ import annotations
 
@@ -123,6 +126,12 @@ class NetworkPort:
 
     def mote_states(self, t):
         return self.net.mote_states(t)
+
+    def answer_stats(self):
+        return self.net.answer_stats(self.robot)
+
+    def energy(self) -> None:
+        """None: the motes' energy is the team's network's, reported once in ``Team.result``."""
 
 
 def team_positions(run, env, collision) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
@@ -423,15 +432,20 @@ class Team:
                      shared_readings=self.ports[k].shared_readings if self.ports[k] is not None else 0,
                      shared_stale=self.ports[k].shared_stale if self.ports[k] is not None else 0)
             per.append(d)
-        return team_result(per, self._network_messages(), self.team_collisions, self.cfg.to_dict(), self.error)
+        net = self.network
+        return team_result(per, self._network_messages(), self.team_collisions, self.cfg.to_dict(), self.error,
+                           answers=None if net is None else net.answer_stats(),
+                           energy=None if net is None else net.energy())
 
     def _network_messages(self) -> dict:
         counts = self.network.counts.to_dict() if self.network is not None else {"sent": 0, "passed": 0}
         return {k: int(v) for k, v in counts.items() if isinstance(v, (int, np.integer))}
 
 
-def team_result(per: list[dict], messages: dict, collisions: int, config: dict, error: str | None) -> dict:
-    """One result dict for the team from each robot's (see the module docstring)."""
+def team_result(per: list[dict], messages: dict, collisions: int, config: dict, error: str | None,
+                answers: dict | None = None, energy: dict | None = None) -> dict:
+    """One result dict for the team from each robot's (see the module docstring); ``answers`` and
+    ``energy``: the network's, for all robots."""
     lead = next((d for d in per if not d["success"]), per[0])
     arrivals = [d["oracle_arrival_s"] for d in per]
     existed = [d["safe_route_existed"] for d in per]
@@ -470,6 +484,8 @@ def team_result(per: list[dict], messages: dict, collisions: int, config: dict, 
         "first_unsafe_true_peak_c": lead["first_unsafe_true_peak_c"],
         "replans_believed_safe_were_not": total("replans_believed_safe_were_not"),
         "wait_s": total("wait_s"),
+        "answers": answers,
+        "energy": energy,
         "config": config,
         "robot_collisions": collisions,
         "robots": per,

@@ -46,10 +46,12 @@ class PolicyConfig:
     burn_s: how long (s) a site is assumed to burn until hot spells have been observed (the
         75th percentile over the fires of environments 10..14 is about 450 s).
     forget_missing: the wait policy forgets what it believed of a mote missing for this long (s;
-        inf: never): a mote the fire destroyed stays at the planner's missing temperature in the
+        inf: never, as the first version did): a mote the fire destroyed stays at the planner's missing temperature in the
         paper's estimate for good, so no route through a burnt-out region would ever look safe;
         once forgotten, the mote counts as never heard (its disc no longer covers the roadmap) and
-        the ring decides as the robot comes near. 450 s is the burn duration prior (``burn_s``).
+        the ring decides as the robot comes near. 450 s, the burn duration prior (``burn_s``): on
+        the policy sweep (border-response at 50 m, environments 0..29) it took the wait policy from
+        33 to 38 successes of 60.
     know_ignition: the robot knows where and when the fire started (the environment's ignition
         point at fire time 0: the paper's fire always starts at the centre); the predictive
         policy then dates the destruction of a mote it never heard, which it otherwise puts at
@@ -70,7 +72,7 @@ class PolicyConfig:
     front_speed: float = 0.06
     burn_s: float = 450.0
     know_ignition: bool = True
-    forget_missing: float = math.inf
+    forget_missing: float = 450.0
 
     @property
     def safe_below(self) -> float:

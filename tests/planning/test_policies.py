@@ -286,7 +286,7 @@ def test_wait_forgets_motes_missing_longer_than_forget_missing():
                start=(5.0, 15.0), goal=(55.0, 15.0), n_nodes=60)
     temps = np.full(len(s.motes), 25.0)
     missing = np.isin(s.motes[:, 0], (30.0,))  # the column x = 30 m: no way round it
-    keeps, forgets = s.planner("wait"), s.planner("wait", forget_missing=300.0)
+    keeps, forgets = s.planner("wait", forget_missing=float("inf")), s.planner("wait", forget_missing=300.0)
     for pl in (keeps, forgets):
         pl.update_motes(temps, missing, np.zeros(len(temps)))
         assert pl.plan(s.start, 100.0).reason == WAITING  # newly missing: every route is hot

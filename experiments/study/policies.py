@@ -12,6 +12,7 @@ messages than the paper's border-response) judged from the rows; each environmen
 """
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -32,13 +33,18 @@ TARGET, TARGET_BASE, TARGET_SHARE = "border 50 predictive", "border 50 paper", 0
 FIGURE = "policies_success.png"
 
 
+@functools.lru_cache(maxsize=1)
+def _default_policy() -> dict:
+    return RunConfig.default().to_dict()["policy"]
+
+
 def policy_name(row: dict) -> str:
     """The row's policy, with the ``[policy]`` settings that differ from the defaults:
     ``predictive``, ``wait[max_wait=inf]``."""
     policy = row["config"]["run"].get("policy", "paper")
     if policy == "paper":
         return policy
-    default = RunConfig.default().to_dict()["policy"]
+    default = _default_policy()
     mine = row["config"].get("policy", {})
     changed = [f"{k}={mine[k]}" for k in sorted(mine) if k in default and str(mine[k]) != str(default[k])]
     return f"{policy}[{','.join(changed)}]" if changed else policy
@@ -106,18 +112,18 @@ def summary(rows: list[dict]) -> list[dict]:
     return out
 
 
-def target_verdict(table: list[dict]) -> str | None:
-    """The target judged on one summary: ``TARGET``'s share of the oracle's successes against
+def target_verdict(table: list[dict], category: str = TARGET) -> str | None:
+    """The target judged on one summary: ``category``'s share of the oracle's successes against
     ``TARGET_SHARE`` and its messages passed per run against ``TARGET_BASE``'s; None when either
     category is missing."""
     s = {x["category"]: x for x in table}
-    if TARGET not in s or TARGET_BASE not in s or s[TARGET]["of_oracle"] is None:
+    if category not in s or TARGET_BASE not in s or s[category]["of_oracle"] is None:
         return None
-    t, b = s[TARGET], s[TARGET_BASE]
+    t, b = s[category], s[TARGET_BASE]
     share_ok, msg_ok = t["of_oracle"] >= TARGET_SHARE, t["passed"] <= b["passed"]
     verdict = "met" if share_ok and msg_ok else "not met"
-    return (f"target ({TARGET}: >= {100 * TARGET_SHARE:.0f} % of the oracle's successes, messages passed per run "
-            f"<= {TARGET_BASE}'s): **{verdict}**: {100 * t['of_oracle']:.0f} % ({t['successes']}/{t['oracle_successes']}), "
+    return (f"target (>= {100 * TARGET_SHARE:.0f} % of the oracle's successes, messages passed per run "
+            f"<= {TARGET_BASE}'s), judged for {category}: **{verdict}**: {100 * t['of_oracle']:.0f} % ({t['successes']}/{t['oracle_successes']}), "
             f"{t['passed']:.0f} vs {b['passed']:.0f} messages passed per run "
             f"({t['passed_per_100s']:.0f} vs {b['passed_per_100s']:.0f} per 100 s of run)")
 
@@ -153,9 +159,11 @@ def markdown(rows: list[dict]) -> str:
     for title, mine in groups:
         table = summary(mine)
         lines += [f"## {title}", "", *_summary_lines(table), ""]
-        verdict = target_verdict(table)
-        if verdict:
-            lines += [verdict[0].upper() + verdict[1:] + ".", ""]
+        family = _family(TARGET) + " "
+        for name in [x["category"] for x in table if x["category"].startswith(family) and x["category"] != TARGET_BASE]:
+            verdict = target_verdict(table, name)
+            if verdict:
+                lines += [verdict[0].upper() + verdict[1:] + ".", ""]
     table = summary(rows)
     lines += ["## Why the runs ended", "", "| category | " + " | ".join(c.replace("_", " ") for c in CAUSES) + " |",
               "|---|" + "---|" * len(CAUSES)]
@@ -164,10 +172,13 @@ def markdown(rows: list[dict]) -> str:
     cats = [s["category"] for s in table]
     lines += ["", "## Per environment and roadmap", "", "s: success, else the cause; then the travel time (s).", "",
               "| env | roadmap | " + " | ".join(cats) + " |", "|---|---|" + "---|" * len(cats)]
+    by_cell: dict = {}
+    for r in rows:
+        by_cell.setdefault((label(r), r["tags"]["env"], r["tags"]["roadmap"]), []).append(r["result"])
     for env, rm in sorted({(r["tags"]["env"], r["tags"]["roadmap"]) for r in rows}, key=lambda p: (env_order(p[0]), p[1])):
         cells = []
         for c in cats:
-            hit = [r["result"] for r in rows if label(r) == c and r["tags"]["env"] == env and r["tags"]["roadmap"] == rm]
+            hit = by_cell.get((c, env, rm), [])
             cells.append(" ".join(("s" if x["success"] else x["cause"].replace("_", " ")) + f" {x['travel_time_s']:.0f}"
                                   for x in hit) or "-")
         lines.append(f"| {env} | {rm} | " + " | ".join(cells) + " |")

@@ -262,6 +262,8 @@ class RunConfig:
                 except ValueError as exc:
                     msg = str(exc)
                     raise ValueError(msg if msg.startswith(f.name) else f"{f.name}: {msg}") from None
+        if self.run.robots > 1 and self.network.pickup:
+            raise ValueError("network.pickup: one robot only (run.robots = 1)")
 
     def to_toml(self) -> str:
         import tomli_w

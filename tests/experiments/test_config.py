@@ -102,3 +102,8 @@ def test_section_validation_is_named():
     one_line_error(lambda: RunConfig.default(strategy="teleport"), "run.strategy", "onboard")
     one_line_error(lambda: RunConfig.default(start_time=500.0, end_time=400.0), "run.start_time")
     one_line_error(lambda: RunConfig.default(env="no-such-place"), "no-such-place")
+
+
+def test_pickup_points_for_a_team_are_refused_before_anything_is_built():
+    with pytest.raises(ValueError, match=r"^network.pickup: one robot only \(run.robots = 1\)$"):
+        RunConfig.default().with_overrides(["run.robots=2", "network.pickup=true"]).validate()

@@ -158,10 +158,12 @@ class FireNavEnv(gymnasium.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         from experiments.episode import Episode
+        from experiments.study.runner import worker_roadmap
 
         cfg = self._episode_config(options)
         self._close_video()
-        self.episode = ep = Episode(cfg, fire=self._fire_for(cfg), bound=False)
+        # the roadmap is the same for every reset of one set-up: built once per process
+        self.episode = ep = Episode(cfg, fire=self._fire_for(cfg), bound=False, roadmap=worker_roadmap(cfg))
         self._ring = np.zeros(N_RING)
         xy = ep.sense()
         self._take_ring()

@@ -154,3 +154,12 @@ def test_registration_and_entry_point(repo_root):
     meta = tomllib.loads((repo_root / "pyproject.toml").read_text())["project"]
     assert meta["entry-points"]["gymnasium.envs"] == {"__root__": "experiments.gym:register_envs"}
     assert any(dep.startswith("gymnasium") for dep in meta["optional-dependencies"]["gym"])
+
+
+def test_resets_of_one_set_up_share_one_roadmap():
+    env = make()
+    env.reset(seed=0)
+    first = env.unwrapped.episode.roadmap
+    env.reset(seed=1)
+    assert env.unwrapped.episode.roadmap is first and not first.nodes.flags.writeable
+    env.close()

@@ -7,29 +7,12 @@ import pytest
 
 from network.config import NetworkConfig
 from network.simulator import SensorNetwork
-
-LINE = np.array([[x, 0.0] for x in range(0, 101, 10)], dtype=float)  # 11 motes 10 m apart
-A, B = np.array([0.0, 2.0]), np.array([100.0, 2.0])  # two robots at the ends: 10 hops apart
-
-
-def cold(t):
-    return np.full(len(LINE), 20.0)
+from robot_line import LINE, A, B, advance, cold
 
 
 def network(**kw):
     cfg = NetworkConfig(radio_range=12.0, loss=0.0, **kw)
     return SensorNetwork(LINE, cold, cfg, 1, n_robots=2, query_ranges=(math.inf, math.inf))
-
-
-def advance(net, t_end, t0=0.0, step=0.1):
-    got = [[], []]
-    t = t0
-    while t < t_end - 1e-9:
-        t = round(t + step, 6)
-        net.place(1, B)
-        got[0] += net.advance(t, A, robot=0)
-        got[1] += net.advance(t, B, robot=1)
-    return got
 
 
 def test_pickup_points_are_refused_for_several_robots():

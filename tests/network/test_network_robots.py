@@ -7,29 +7,12 @@ import pytest
 from network.config import NetworkConfig
 from network.messages import share_capacity
 from network.simulator import SensorNetwork
-
-LINE = np.array([[x, 0.0] for x in range(0, 101, 10)], dtype=float)  # 11 motes 10 m apart
-A, B = np.array([0.0, 2.0]), np.array([100.0, 2.0])  # two robots at the ends: 10 hops apart
-
-
-def cold(t):
-    return np.full(len(LINE), 20.0)
+from robot_line import LINE, A, B, advance, cold
 
 
 def network(loss=0.0, ranges=(math.inf, math.inf), seed=1):
     cfg = NetworkConfig(radio_range=12.0, loss=loss)
     return SensorNetwork(LINE, cold, cfg, seed, n_robots=2, query_ranges=ranges)
-
-
-def advance(net, t_end, t0=0.0, step=0.1):
-    got = [[], []]
-    t = t0
-    while t < t_end - 1e-9:
-        t = round(t + step, 6)
-        net.place(1, B)
-        got[0] += net.advance(t, A, robot=0)
-        got[1] += net.advance(t, B, robot=1)
-    return got
 
 
 def test_each_robot_issues_its_own_queries_and_hears_only_their_answers():

@@ -198,7 +198,7 @@ def test_slice_resampling_is_bilinear_and_linear_in_time():
 
 
 def test_slice_import_needs_a_complete_output_folder(tmp_path, fds_dir):
-    pytest.importorskip("fdsreader")
+    import fdsreader  # noqa: F401  (the dev extra installs it: the test runs, never skips)
     shutil.copy(fds_dir / "thermocouple_time_constant.fds", tmp_path)
     with pytest.raises(ValueError, match="not a complete FDS output folder"):
         import_slice(tmp_path)

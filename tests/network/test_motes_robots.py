@@ -2,12 +2,11 @@
 per robot, and pick-up points refused for a team."""
 import math
 
-import numpy as np
 import pytest
+from robot_line import LINE, advance, cold
 
 from network.config import NetworkConfig
 from network.simulator import SensorNetwork
-from robot_line import LINE, A, B, advance, cold
 
 
 def network(**kw):

@@ -1,13 +1,12 @@
 """Several robots' motes in one sensor network: own queries and deliveries, joined trees, sharing."""
 import math
 
-import numpy as np
 import pytest
+from robot_line import LINE, B, advance, cold
 
 from network.config import NetworkConfig
 from network.messages import share_capacity
 from network.simulator import SensorNetwork
-from robot_line import LINE, A, B, advance, cold
 
 
 def network(loss=0.0, ranges=(math.inf, math.inf), seed=1):

@@ -22,6 +22,7 @@ Units: m, s, rad. The tracker holds no MuJoCo state; ``drive_path`` runs it agai
 """
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -153,13 +154,14 @@ class PathTracker:
         self._path = p
         self.length = self._line.length
         self._turn = self._line.turning_angles()  # at each interior vertex (rad, 0..pi)
+        self._turn_list = self._turn.tolist()
+        self._end = (float(p[-1, 0]), float(p[-1, 1]))
         self._seg = None  # unknown until the next command()
         self.done = False
 
     def _project(self, xy: np.ndarray, lo: int, hi: int) -> tuple[int, float, float]:
         """Nearest point on segments lo..hi-1: (segment, arc length s, distance)."""
-        k, s, dist = self._line.project(xy, lo, hi)
-        return int(k[0]), float(s[0]), float(dist[0])
+        return self._line.project_xy(float(xy[0]), float(xy[1]), lo, hi)
 
     def cross_track_error(self, pose) -> float:
         """Distance (m) from the pose's xy to the current path (any segment)."""
@@ -175,18 +177,19 @@ class PathTracker:
         self._dt = float(dt)
         if self._path is None or self.done:
             return 0.0, 0.0
-        xy = np.asarray(pose[:2], float)
-        yaw = float(pose[2])
-        n = len(self._line)
+        x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
+        line = self._line
+        n = len(line)
         if self._seg is None:  # fresh path: global search
-            self._seg, s, _ = self._project(xy, 0, n)
+            self._seg, s, _ = line.project_xy(x, y, 0, n)
         else:  # progress is monotonic: search from the current segment a little way on
-            s0 = self._line.s
-            hi = int(np.searchsorted(s0, s0[self._seg] + g.lookahead_max + 1.0)) + 1
-            self._seg, s, _ = self._project(xy, self._seg, min(max(hi, self._seg + 2), n))
+            s0 = line._s_list
+            hi = bisect.bisect_left(s0, s0[self._seg] + g.lookahead_max + 1.0) + 1  # np.searchsorted
+            self._seg, s, _ = line.project_xy(x, y, self._seg, min(max(hi, self._seg + 2), n))
 
-        end = self._path[-1]
-        d_end = float(np.linalg.norm(end - xy))
+        ex, ey = self._end
+        dx, dy = ex - x, ey - y
+        d_end = math.sqrt(dx * dx + dy * dy)  # np.linalg.norm's, the same bits
         remaining = self.length - s
         # done near the end point, but only once progress is on the last segment (closed loops)
         if d_end < g.done_distance and (self._seg == n - 1 or remaining < g.done_distance):
@@ -195,8 +198,8 @@ class PathTracker:
 
         v_now = drive.twist(*self._wheels.tolist(), self.wheel_radius, self.wheel_separation)[0]
         look = float(min(max(g.lookahead_min + g.lookahead_time * abs(v_now), g.lookahead_min), g.lookahead_max))  # np.clip
-        carrot = end if remaining < look else self._line.point_at(s + look)
-        dx, dy = carrot - xy
+        cx, cy = (ex, ey) if remaining < look else line.xy_at(s + look)
+        dx, dy = cx - x, cy - y
         dist = math.hypot(dx, dy)
         alpha = _wrap(math.atan2(dy, dx) - yaw)
 
@@ -208,11 +211,12 @@ class PathTracker:
         v = g.max_speed
         v = min(v, math.sqrt(2.0 * g.decel * max(remaining, d_end)))
         horizon = s + g.max_speed**2 / (2.0 * g.decel) + look
+        s_list, turn = line._s_list, self._turn_list
         for k in range(self._seg, n - 1):  # vertex k + 1 ends segment k
-            s_v = self._line.s[k + 1]
+            s_v = s_list[k + 1]
             if s_v > horizon:
                 break
-            v_c = g.max_speed * (1.0 - g.corner_slowdown * self._turn[k] / math.pi)
+            v_c = g.max_speed * (1.0 - g.corner_slowdown * turn[k] / math.pi)
             v = min(v, math.sqrt(v_c**2 + 2.0 * g.decel * max(s_v - s, 0.0)))
         v *= max(0.0, math.cos(alpha))  # slow down while the heading is still off
 
@@ -229,14 +233,18 @@ class PathTracker:
         """(left, right) wheel speeds (rad/s) for the twist, rate-limited by max_wheel_accel over
         ``dt`` s (default: the dt of the last ``command``); both wheels' changes share one scale
         factor."""
-        target = drive.wheel_speeds(v, omega, self.wheel_radius, self.wheel_separation)
-        change = target - self._wheels
+        half = 0.5 * self.wheel_separation * omega  # drive.wheel_speeds, in scalars (the same bits)
+        r = self.wheel_radius
+        w0, w1 = self._wheels.tolist()
+        c0, c1 = (v - half) / r - w0, (v + half) / r - w1
         limit = self.gains.max_wheel_accel * (self._dt if dt is None else float(dt))
-        biggest = float(np.abs(change).max())
+        biggest = max(abs(c0), abs(c1))
         if biggest > limit:
-            change *= limit / biggest
-        self._wheels = self._wheels + change
-        return float(self._wheels[0]), float(self._wheels[1])
+            scale = limit / biggest
+            c0, c1 = c0 * scale, c1 * scale
+        w0, w1 = w0 + c0, w1 + c1
+        self._wheels = np.array([w0, w1])
+        return w0, w1
 
 
 def drive_path(world, tracker: PathTracker, path, control_dt: float = 0.05, max_time: float | None = None,

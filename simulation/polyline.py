@@ -7,6 +7,7 @@ zero-length segment is allowed (its direction is taken as zero).
 from __future__ import annotations
 
 import bisect
+import math
 
 import numpy as np
 
@@ -28,6 +29,9 @@ class Polyline:
         self.seg_dir = seg / np.maximum(self.seg_len, 1e-12)[:, None]
         self.s = np.concatenate([[0.0], np.cumsum(self.seg_len)])
         self._s_list = self.s.tolist()
+        self._v_list = p.tolist()  # the same numbers as Python floats, for the one-point methods
+        self._d_list = self.seg_dir.tolist()
+        self._len_list = self.seg_len.tolist()
         self.length = float(self.s[-1])
 
     def __len__(self) -> int:
@@ -41,9 +45,15 @@ class Polyline:
 
     def point_at(self, s: float) -> np.ndarray:
         """(2,) point (m) at arc length ``s`` (m), clipped to the polyline's ends."""
+        x, y = self.xy_at(s)
+        return np.array([x, y])
+
+    def xy_at(self, s: float) -> tuple[float, float]:
+        """``point_at`` as a tuple of floats (m), without array overhead (the same numbers)."""
         s = min(max(float(s), 0.0), self.length)
-        i = min(max(bisect.bisect_right(self._s_list, s) - 1, 0), len(self.seg_len) - 1)
-        return self.vertices[i] + self.seg_dir[i] * (s - self._s_list[i])
+        i = min(max(bisect.bisect_right(self._s_list, s) - 1, 0), len(self._len_list) - 1)
+        (vx, vy), (ux, uy), ds = self._v_list[i], self._d_list[i], s - self._s_list[i]
+        return vx + ux * ds, vy + uy * ds
 
     def project(self, points, lo: int = 0, hi: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Nearest point on segments ``lo .. hi-1`` (default: all) to each of ``points`` (P, 2) m.
@@ -61,6 +71,20 @@ class Polyline:
         k = np.argmin(dist, axis=1)
         rows = np.arange(len(k))
         return lo + k, self.s[lo + k] + t[rows, k], dist[rows, k]
+
+    def project_xy(self, x: float, y: float, lo: int = 0, hi: int | None = None) -> tuple[int, float, float]:
+        """``project`` for one point (x, y) m, without array overhead (a tracker calls it at every
+        control step): (segment index, arc length s m, distance m), the same numbers."""
+        hi = len(self._len_list) if hi is None else hi
+        best_k, best_t, best_d = -1, 0.0, math.inf
+        for k in range(lo, hi):
+            (ax, ay), (ux, uy), length = self._v_list[k], self._d_list[k], self._len_list[k]
+            t = min(max((x - ax) * ux + (y - ay) * uy, 0.0), length)
+            ex, ey = ax + ux * t - x, ay + uy * t - y
+            d = math.sqrt(ex * ex + ey * ey)
+            if d < best_d:  # the first segment wins a tie, as argmin
+                best_k, best_t, best_d = k, t, d
+        return best_k, self._s_list[best_k] + best_t, best_d
 
     def resample(self, spacing: float) -> tuple[np.ndarray, np.ndarray]:
         """Points every ``spacing`` m of arc length from the start, plus the end point.

@@ -250,6 +250,7 @@ class Episode:
         self.n_sub = max(1, int(round(run.control_dt / run.physics_dt)))
         self.dt = self.n_sub * run.physics_dt  # s per control step
         self.goal = np.asarray(self.env.goal, dtype=float)
+        self._goal_xy = (float(self.goal[0]), float(self.goal[1]))
         self.path = np.zeros((0, 2))
         self.plan = None
         self.base_temp = float("nan")
@@ -259,7 +260,7 @@ class Episode:
         self.error: str | None = None
         self._trajectory: list[tuple] = []
         self._replans: list[tuple] = []  # (t, found, estimated peak, true peak) per replan
-        self._prev_xy = np.asarray(self.world.pose()[:2])
+        self._prev_xy = self.world.pose()[:2]  # (x, y) m as floats
         self.oracle_arrival = None
         if bound:
             from experiments.bound import oracle_arrival
@@ -293,22 +294,25 @@ class Episode:
                 ring_xy = self.world.ring_positions()
                 p.ring = (ring_xy, self.fire.sample(ring_xy, p.t, clamp=True))
                 p.next_ring = p.t + run.onboard_period
-        p.path_len += float(np.hypot(*(xy - self._prev_xy)))
-        self._prev_xy = xy
+        px, py = self._prev_xy
+        p.path_len += float(np.hypot(x - px, y - py))  # on floats: numpy's hypot, cheaper than on arrays
+        self._prev_xy = (x, y)
         p.max_temp = max(p.max_temp, self.base_temp)
         if self.base_temp >= run.safety_threshold:
             p.above_s += self.dt
             if p.first_unsafe is None:
                 found = self.plan is not None and self.plan.found
                 p.first_unsafe = (p.t, *p.route_peaks, found)
-        p.min_goal_dist = min(p.min_goal_dist, float(np.hypot(*(self.goal - xy))))
+        gx, gy = self._goal_xy
+        p.min_goal_dist = min(p.min_goal_dist, float(np.hypot(gx - x, gy - y)))
         self._trajectory.append((p.t, x, y, yaw, self.base_temp))
         return xy
 
     def check_end(self, xy) -> bool:
         """Whether the episode is over at ``xy`` (m) now; sets ``end_reason``."""
         run, p = self.cfg.run, self.progress
-        dist = float(np.hypot(*(self.goal - xy)))
+        gx, gy = self._goal_xy
+        dist = float(np.hypot(gx - float(xy[0]), gy - float(xy[1])))
         if dist <= run.goal_tolerance:
             self.end_reason = "reached_goal"
         elif self.base_temp >= run.robot_limit_c:

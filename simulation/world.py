@@ -225,8 +225,9 @@ class RobotWorld:
             name = mujoco.mj_id2name(m, obj.mjOBJ_GEOM, g) or ""
             if name.startswith(("wall_", "obstacle_")):
                 self._is_solid[g] = True
-        # [geom a, geom b]: one is the robot's and the other a wall or obstacle
-        self._robot_solid = np.outer(self._is_robot, self._is_solid) | np.outer(self._is_solid, self._is_robot)
+        # geom ids as Python sets: a contact list is a handful of pairs, read every control period
+        self._robot_geoms = frozenset(np.flatnonzero(self._is_robot).tolist())
+        self._solid_geoms = frozenset(np.flatnonzero(self._is_solid).tolist())
 
     # ----------------------------------------------------------------- state
     @property
@@ -268,8 +269,9 @@ class RobotWorld:
         if n == 0:
             return 0
         c = self._d.contact
-        g = c.geom[:n]
-        return int(np.count_nonzero(self._robot_solid[g[:, 0], g[:, 1]] & (c.dist[:n] <= 0)))
+        robot, solid = self._robot_geoms, self._solid_geoms
+        return sum(1 for (a, b), dist in zip(c.geom[:n].tolist(), c.dist[:n].tolist())
+                   if dist <= 0 and (a in robot and b in solid or b in robot and a in solid))
 
     # --------------------------------------------------------------- command
     def set_wheel_speeds(self, left: float, right: float) -> None:
@@ -283,7 +285,8 @@ class RobotWorld:
         t0 = d.time
         mujoco.mj_step(self._m, d, int(n))
         bad = [name for i, name in _WARNINGS if d.warning[i].number > 0] if d.warning.number.any() else ()
-        if bad or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        qpos, qvel = d.qpos, d.qvel  # a sum of squares is finite iff every entry is (short of 1e154)
+        if bad or not math.isfinite(qpos @ qpos + qvel @ qvel):
             what = ", ".join(bad) if bad else "non-finite qpos/qvel"
             raise PhysicsInstability(
                 f"MuJoCo reported {what} within {n} step(s) after t = {t0:.3f} s "

@@ -139,6 +139,9 @@ class OracleConfig:
         return self
 
 
+_MEMO_SIZE = 200_000  # segments remembered by an oracle (cleared when full)
+
+
 def _touched(a, b) -> np.ndarray:
     """(N, 2) (row, col) lattice nodes whose values bound the bilinear field on segment a -> b.
 
@@ -146,25 +149,29 @@ def _touched(a, b) -> np.ndarray:
     every grid square whose interior the segment crosses; a piece lying on a grid line needs only
     that edge's two nodes, a point on a node only the node.
     """
-    a = np.asarray(a, float)
-    b = np.asarray(b, float)
-    d = b - a
-    ts = [0.0, 1.0]
-    for ax in (0, 1):
-        if abs(d[ax]) > 1e-12:
-            lo, hi = sorted((a[ax], b[ax]))
-            ks = np.arange(math.ceil(lo), math.floor(hi) + 1)
-            ts.extend(((ks - a[ax]) / d[ax]).tolist())
-    ts = np.unique(np.clip(ts, 0.0, 1.0))
-    mids = [a + d * 0.5 * (t0 + t1) for t0, t1 in zip(ts[:-1], ts[1:]) if t1 - t0 > 1e-12] or [a]
+    nodes = sorted(_touched_set(a, b))
+    return np.array(nodes, dtype=np.int64).reshape(-1, 2)
+
+
+def _touched_set(a, b) -> set[tuple[int, int]]:
+    """``_touched`` as a set of (row, col), in Python floats (segments are short: a few squares)."""
+    ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+    dx, dy = bx - ax, by - ay
+    ts = {0.0, 1.0}
+    for p, q, dp in ((ax, bx, dx), (ay, by, dy)):
+        if abs(dp) > 1e-12:  # the parameters t at which the segment crosses a grid line
+            lo, hi = (p, q) if p <= q else (q, p)
+            ts.update(min(max((k - p) / dp, 0.0), 1.0) for k in range(math.ceil(lo), math.floor(hi) + 1))
+    ts = sorted(ts)
+    hx, hy = dx * 0.5, dy * 0.5
+    mids = [(ax + hx * (t0 + t1), ay + hy * (t0 + t1)) for t0, t1 in zip(ts[:-1], ts[1:]) if t1 - t0 > 1e-12]
     out = set()
-    for m in mids:
-        axes = []
-        for v in m:
-            r = round(v)
-            axes.append((r,) if abs(v - r) < 1e-9 else (math.floor(v), math.floor(v) + 1))
-        out.update((i, j) for j in axes[0] for i in axes[1])
-    return np.array(sorted(out), dtype=np.int64).reshape(-1, 2)
+    for mx, my in mids or [(ax, ay)]:
+        rx, ry = round(mx), round(my)
+        cols = (rx,) if abs(mx - rx) < 1e-9 else (math.floor(mx), math.floor(mx) + 1)
+        rows = (ry,) if abs(my - ry) < 1e-9 else (math.floor(my), math.floor(my) + 1)
+        out.update((i, j) for j in cols for i in rows)
+    return out
 
 
 def _grow(mask: np.ndarray, d: int) -> np.ndarray:
@@ -238,6 +245,9 @@ class SpaceTimeOracle:
         self._moves = self._build_moves()
         self._goal_mask = self._build_goal()
         self._pad = int(math.ceil(c.reach))
+        self._touched_memo: dict[tuple, np.ndarray] = {}
+        self._free_memo: dict[tuple, bool] = {}
+        self._node_memo: dict[int, tuple] = {}
         self._solve()
 
     # ------------------------------------------------------------- construction
@@ -342,19 +352,46 @@ class SpaceTimeOracle:
         """True when the segment a -> b (m) passes the safety test over the window [ta, tb] s."""
         if self.n_steps == 0:
             return False
-        H, W = self.shape
-        ua, ub = self._node_coords(a)[0], self._node_coords(b)[0]
-        nodes = _touched(ua, ub)
-        flat = np.unique(np.clip(nodes[:, 0], 0, H - 1) * W + np.clip(nodes[:, 1], 0, W - 1))
+        byte, mask = self._touched_bytes(a, b)
         k0, k1 = self._steps_covering(ta, tb)
-        bits = (self._safe_bits[k0:k1 + 1][:, flat >> 3] >> (7 - (flat & 7)).astype(np.uint8)) & 1
-        return bool(bits.all())
+        held = self._safe_bits[k0:k1 + 1, byte]  # every touched node's bit set at every step
+        return bool(((held & mask) == mask).all())
+
+    def _touched_bytes(self, a, b) -> tuple[np.ndarray, np.ndarray]:
+        """The grid nodes ``_touched`` by the segment a -> b (m), clipped to the grid, as the
+        bytes of a ``_safe_bits`` row that hold them and, per byte, the mask of their bits;
+        memoised, as replans try the same node-to-node shortcuts again and again."""
+        key = (float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+        got = self._touched_memo.get(key)
+        if got is None:
+            H, W = self.shape
+            ua, ub = self._node_coords(a)[0], self._node_coords(b)[0]
+            masks: dict[int, int] = {}
+            for i, j in _touched_set(ua, ub):
+                n = min(max(i, 0), H - 1) * W + min(max(j, 0), W - 1)
+                masks[n >> 3] = masks.get(n >> 3, 0) | 1 << (7 - (n & 7))  # packbits: big-endian
+            byte = sorted(masks)
+            got = np.array(byte, np.int64), np.array([masks[k] for k in byte], np.uint8)
+            if len(self._touched_memo) >= _MEMO_SIZE:
+                self._touched_memo.clear()
+            self._touched_memo[key] = got
+        return got
+
+    def _segment_free(self, a, b, radius) -> bool:
+        """``collision.segment_free`` memoised (the obstacles never change)."""
+        key = (float(a[0]), float(a[1]), float(b[0]), float(b[1]), radius)
+        free = self._free_memo.get(key)
+        if free is None:
+            if len(self._free_memo) >= _MEMO_SIZE:
+                self._free_memo.clear()
+            free = self._free_memo[key] = bool(self.collision.segment_free(a, b, radius))
+        return free
 
     def _segment_ok(self, a, b, ta: float, tb: float, radius) -> bool:
         a, b = np.asarray(a, float), np.asarray(b, float)
         if np.hypot(*(b - a)) > self.config.plan_speed * (tb - ta) + 1e-9:
             return False
-        return self.collision.segment_free(a, b, radius) and self._window_safe(a, b, ta, tb)
+        return self._segment_free(a, b, radius) and self._window_safe(a, b, ta, tb)
 
     def _start(self, xy, t: float):
         """Best first node: (node flat index, step, arrival step, hop radius, reason)."""
@@ -402,35 +439,50 @@ class SpaceTimeOracle:
         Ties: waiting first (leave as late as the earliest arrival allows, so the robot waits in
         the coolest place it knows, not pressed against a fire), then the move ending nearest
         the goal, then the move's order."""
-        H, W = self.shape
-        A = self.arrival_steps
+        W = self.shape[1]
+        A = self.arrival_steps.reshape(len(self.arrival_steps), -1)
+        bits = self._safe_bits
         goal = self._goal_mask.ravel()
-        gi, gj = np.nonzero(self._goal_mask)
-        offs = np.array([m[0] for m in self._moves])
-        free = np.stack([m[2] for m in self._moves])
-        tmove = np.concatenate([np.full(len(m[1]), q) for q, m in enumerate(self._moves)])
-        tnodes = np.vstack([m[1] for m in self._moves])
-        is_wait = np.all(offs == 0, axis=1)
         states = [(n, k)]
         while not goal[n]:
-            i, j = divmod(n, W)
-            ni, nj = i + offs[:, 0], j + offs[:, 1]
-            inside = (ni >= 0) & (ni < H) & (nj >= 0) & (nj < W)
-            ok = inside & free[:, i, j]
-            ok[ok] &= A[k + 1, ni[ok], nj[ok]] == A[k, i, j]
-            ti = np.clip(i + tnodes[:, 0], 0, H - 1)
-            tj = np.clip(j + tnodes[:, 1], 0, W - 1)
-            flat = ti * W + tj
-            bit = (self._safe_bits[k, flat >> 3] >> (7 - (flat & 7)).astype(np.uint8)) & 1
-            ok &= np.bincount(tmove, weights=1 - bit, minlength=len(offs)) == 0
+            ends, byte, shift, starts, moves = self._node_moves(n)
+            ok = A[k + 1, ends] == A[k, n]  # the move keeps the earliest arrival ...
+            ok &= np.minimum.reduceat((bits[k, byte] >> shift) & 1, starts) == 1  # ... through safe nodes
             if not ok.any():  # cannot happen: A was built from exactly these tests
                 raise RuntimeError("oracle: value function and safety bits disagree")
-            q = np.flatnonzero(ok)
-            dist = np.hypot(gi[None, :] - ni[q, None], gj[None, :] - nj[q, None]).min(axis=1)
-            best = q[np.lexsort((q, dist, ~is_wait[q]))[0]]
-            n, k = int(ni[best] * W + nj[best]), k + 1
+            best = int(np.argmax(ok))  # the moves are in order of preference
+            n, k = int(ends[best]), k + 1
             states.append((n, k))
         return states
+
+    def _node_moves(self, n: int):
+        """The moves open from node ``n`` (inside the grid and obstacle-free), in ``_extract``'s
+        order of preference (the wait first, then the move ending nearest the goal, then the
+        move's order): (end node (Q,), the bytes and bit shifts of their touched nodes in a
+        ``_safe_bits`` row, each move's first entry in those (Q,), move numbers (Q,)); memoised."""
+        got = self._node_memo.get(n)
+        if got is not None:
+            return got
+        H, W = self.shape
+        i, j = divmod(n, W)
+        gi, gj = np.nonzero(self._goal_mask)
+        q = [m for m, ((di, dj), _, free) in enumerate(self._moves)
+             if 0 <= i + di < H and 0 <= j + dj < W and free[i, j]]
+        offs = np.array([self._moves[m][0] for m in q], np.int64).reshape(-1, 2)
+        ni, nj = i + offs[:, 0], j + offs[:, 1]
+        dist = np.hypot(gi[None, :] - ni[:, None], gj[None, :] - nj[:, None]).min(axis=1)
+        is_wait = np.all(offs == 0, axis=1)
+        order = np.lexsort((np.array(q), dist, ~is_wait))
+        q = [q[o] for o in order]
+        flat, starts = [], []
+        for m in q:
+            starts.append(len(flat))
+            flat.extend(min(max(i + ti, 0), H - 1) * W + min(max(j + tj, 0), W - 1) for ti, tj in self._moves[m][1])
+        flat = np.array(flat, np.int64)
+        got = ((ni * W + nj)[order], flat >> 3, (7 - (flat & 7)).astype(np.uint8), np.array(starts, np.int64),
+               np.array(q, np.int64))
+        self._node_memo[n] = got
+        return got
 
     # ------------------------------------------------------------- queries
     def earliest_arrival(self, xy, t: float) -> float:
@@ -454,17 +506,13 @@ class SpaceTimeOracle:
         T = len(self._times)
         f = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, T - 2)
         a = (t - self._times[f]) / (self._times[f + 1] - self._times[f])
-        out = np.empty(len(pts))
-        for k in np.unique(f):
-            sel = f == k
-            vals = []
-            for frame in (np.asarray(self.fire.stored(k), float), np.asarray(self.fire.stored(k + 1), float)):
-                s_i0, s_i1, s_j0, s_j1 = i0[sel], i1[sel], j0[sel], j1[sel]
-                x, y = tx[sel], ty[sel]
-                vals.append((1 - y) * ((1 - x) * frame[s_i0, s_j0] + x * frame[s_i0, s_j1])
-                            + y * ((1 - x) * frame[s_i1, s_j0] + x * frame[s_i1, s_j1]))
-            out[sel] = vals[0] + a[sel] * (vals[1] - vals[0])
-        return out
+        x, y = tx, ty
+        vals = []
+        for k in (f, f + 1):  # frames k and k + 1 of each point: fire.stored's values, gathered
+            c00, c01, c10, c11 = (np.asarray(self.fire.stored_at(k, i, j), float)
+                                  for i, j in ((i0, j0), (i0, j1), (i1, j0), (i1, j1)))
+            vals.append((1 - y) * ((1 - x) * c00 + x * c01) + y * ((1 - x) * c10 + x * c11))
+        return vals[0] + a * (vals[1] - vals[0])
 
     def plan(self, xy, t: float) -> PlanResult:
         """Earliest safe timed path from ``xy`` (m) at fire time ``t`` (s) to the goal.

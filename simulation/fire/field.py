@@ -183,6 +183,11 @@ class FireField:
         """(ny, nx) temperature grid (degC) of stored frame k (time ``times[k]``)."""
         return self.ambient_c + self.codes[k] * np.float32(self.scale)
 
+    def stored_at(self, k, rows, cols) -> np.ndarray:
+        """``stored(k)[rows, cols]`` for index arrays k, rows, cols (broadcast together), the
+        same numbers without building whole frames."""
+        return self.ambient_c + self.codes[k, rows, cols] * np.float32(self.scale)
+
     def max_temp(self) -> float:
         """Highest stored temperature (degC)."""
         return self.ambient_c + float(self.codes.max()) * self.scale

@@ -4,6 +4,7 @@ Both are measured side by side in this run: the episode's wall time, then the wa
 ``RobotWorld.step`` for the same simulated duration with the wheels turning. The ratio is
 what the loop (fire sampling, network, planning, control) costs on top of the physics; the same
 ratio by this process's CPU time (``episode_over_physics_cpu``) holds better on a busy machine.
+The oracle's episode is measured the same way (``oracle_episode_*``).
 """
 from __future__ import annotations
 
@@ -45,5 +46,35 @@ def run(quick: bool = False) -> dict:
     }
     for part, secs in ep.timing.items():
         out[f"share_{part}"] = secs / episode_wall
+    out.update(_oracle(quick))
     return out
+
+
+def _oracle(quick: bool) -> dict:
+    """The oracle's episode (env 1, where it reaches the goal), by CPU time against MuJoCo alone
+    for the same simulated time: its replans search the true fire's time-expanded grid, and its
+    20 runs are the dearest of the paper sweep's (its set-up, the search's value function, is
+    timed apart)."""
+    from experiments.config import RunConfig
+    from experiments.episode import Episode
+    from simulation.fire.field import fire_for
+    from simulation.world import RobotWorld
+
+    cfg = RunConfig.default(env="1", strategy="oracle")
+    if quick:
+        cfg = cfg.replace("run", end_time=cfg.run.start_time + 60.0)
+    fire = fire_for(cfg.run.environment(), cfg.fire, progress=False)
+    c0 = time.process_time()
+    ep = Episode(cfg, fire=fire, bound=False)
+    setup = time.process_time() - c0
+    c0 = time.process_time()
+    result = ep.run()
+    cpu = time.process_time() - c0
+    world = RobotWorld(ep.env, timestep=cfg.run.physics_dt)
+    world.set_wheel_speeds(2.0, 2.1)
+    c0 = time.process_time()
+    world.step(int(round(result["travel_time_s"] / cfg.run.physics_dt)))
+    physics = time.process_time() - c0
+    return {"oracle_episode_sim_s": result["travel_time_s"], "oracle_episode_setup_cpu_s": setup,
+            "oracle_episode_over_physics_cpu": cpu / physics, "oracle_episode_end_reason": result["end_reason"]}
 

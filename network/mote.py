@@ -155,24 +155,42 @@ def epoch_of(config, t):
 
 
 class MoteLogic:
-    def __init__(self, n_motes: int, config, strategy: str):
+    """The motes' state and rules. What a mote keeps about another is kept only for the motes it
+    hears (``neighbours``: (M, K) ids ascending, padding any id, and (M, K) bool valid; default
+    every mote), so the per-pair state is (M, K) arrays whose column c of row i is mote
+    ``nbr[i, c]``; what it knows of the liveness of any mote (border-response only) is (M, M)."""
+
+    def __init__(self, n_motes: int, config, strategy: str, neighbours=None):
         m = n_motes
         self.cfg = config
         self.border_mode = strategy == "border"
-        self.nb_temp = np.zeros((m, m))
-        self.nb_time = np.full((m, m), -np.inf)
-        self.last_heard = np.full((m, m + 1), -np.inf)  # column m: the robot's mote
-        self.child_q = np.full((m, m), -10, dtype=np.int64)
-        self.miss = np.zeros((m, m), dtype=np.int32)
-        self.missing = np.zeros((m, m), dtype=bool)
-        self.report_left = np.zeros((m, m), dtype=np.int64)  # messages still to list each missing child in
+        if neighbours is None:
+            nbr, valid = np.tile(np.arange(m, dtype=np.int64), (m, 1)), np.ones((m, m), dtype=bool)
+        else:
+            nbr, valid = (np.asarray(a) for a in neighbours)
+        self.nbr, self.valid = nbr.astype(np.int64), valid.astype(bool)
+        k = self.nbr.shape[1]
+        # the flat column of pair (hearer i, mote j): its rank in the sorted keys i * (M + 1) + j
+        self._keys = (np.arange(m, dtype=np.int64)[:, None] * (m + 1) + np.where(self.valid, self.nbr, m)).reshape(-1)
+        self.nb_temp = np.zeros((m, k))
+        self.nb_time = np.full((m, k), -np.inf)
+        self._heard = np.full((m, k), -np.inf)  # s: when each mote last heard each neighbour
+        self._heard_robot = np.full(m, -np.inf)  # s: ... and a robot's mote
+        self.child_q = np.full((m, k), -10, dtype=np.int64)
+        self.miss = np.zeros((m, k), dtype=np.int32)
+        self.missing = np.zeros((m, k), dtype=bool)
+        self.report_left = np.zeros((m, k), dtype=np.int64)  # messages still to list each missing child in
         self.prev_tick = np.full(m, -np.inf)
         self.flag = np.ones(m, dtype=bool)
         self.started = np.zeros(m, dtype=bool)
         self.off_since = np.full(m, -np.inf)  # s: when the flag last turned off
         self.due = np.full(m, -np.inf)  # s: when the next flag-off message is to be forwarded
-        self.evidence = np.full((m, m), _NEVER, dtype=np.int64)  # [hearer, mote]: latest epoch known quiet-low
+        # [hearer, mote]: latest epoch known quiet-low (border-response only: gossip reaches any mote)
+        self.evidence = np.full((m, m), _NEVER, dtype=np.int32) if self.border_mode else None
         self.cursor = np.zeros(m, dtype=np.int64)  # first id of the next bitmap that does not fit
+        #: ids a liveness bitmap spans at most (``network.messages.liveness_bits``), at most M; 0
+        #: without border-response (no bitmaps)
+        self.bitmap_width = min(int(liveness_bits(config.payload_bytes, 0)), m) if self.border_mode else 0
         w = config.query_period
         self._windows = (config.missing_after * w, config.quiet_missing_after * w)  # flag change, quiet
         self._report_after = report_periods(config)
@@ -182,58 +200,84 @@ class MoteLogic:
         # count the report's periods of silence (1 at the defaults without loss, 2 at loss 0.2)
         self._child_queries = max(1, math.ceil((self._report_after + 1) * config.t_p / config.query_period - 1e-9))
 
+    @property
+    def last_heard(self) -> np.ndarray:
+        """(M, M + 1) s: when each mote last heard each node (column M: any robot's mote), -inf
+        never (built on demand from the per-neighbour state)."""
+        m = len(self.nbr)
+        out = np.full((m, m + 1), -np.inf)
+        r, c = np.nonzero(self.valid)
+        out[r, self.nbr[r, c]] = self._heard[r, c]
+        out[:, m] = self._heard_robot
+        return out
+
+    def _col(self, hearers: np.ndarray, motes: np.ndarray) -> np.ndarray:
+        """Flat index into the (M, K) arrays of each pair (hearer, mote), mote a neighbour."""
+        return np.searchsorted(self._keys, hearers * (len(self.nbr) + 1) + motes)
+
     def heard(self, receivers: np.ndarray, senders: np.ndarray, t: float,
               own_reading: np.ndarray | None = None, temps: np.ndarray | None = None) -> None:
-        """Motes ``receivers`` heard ``senders`` at ``t``; ``own_reading`` marks originations
-        (the sender's own reading ``temps``), which neighbours remember for the border rule."""
-        self.last_heard[receivers, senders] = t
+        """Motes ``receivers`` heard ``senders`` at ``t`` (ids >= M: a robot's mote);
+        ``own_reading`` marks originations (the sender's own reading ``temps``), which neighbours
+        remember for the border rule."""
+        m = len(self.nbr)
+        robot = senders >= m
+        if robot.any():
+            self._heard_robot[receivers[robot]] = t
+            idx = np.zeros(len(senders), dtype=np.int64)
+            idx[~robot] = self._col(receivers[~robot], senders[~robot])
+            self._heard.reshape(-1)[idx[~robot]] = t
+        else:
+            idx = self._col(receivers, senders)
+            self._heard.reshape(-1)[idx] = t
         if own_reading is not None and own_reading.any():
-            r, s = receivers[own_reading], senders[own_reading]
-            self.nb_temp[r, s] = temps[own_reading]
-            self.nb_time[r, s] = t
+            i = idx[own_reading]  # originations come from motes
+            self.nb_temp.reshape(-1)[i] = temps[own_reading]
+            self.nb_time.reshape(-1)[i] = t
 
     def addressed(self, parents: np.ndarray, children: np.ndarray, queries: np.ndarray) -> None:
-        """``parents`` received data addressed to them by ``children`` for ``queries``."""
-        cur = self.child_q[parents, children]
-        self.child_q[parents, children] = np.maximum(cur, queries)
+        """``parents`` received data addressed to them by ``children`` (motes) for ``queries``."""
+        i = self._col(parents, children)
+        cq = self.child_q.reshape(-1)
+        cq[i] = np.maximum(cq[i], queries)
 
-    def overheard(self, receivers: np.ndarray, origins: np.ndarray, alive: np.ndarray, epochs: np.ndarray,
+    def overheard(self, receivers: np.ndarray, origins: np.ndarray, alive, epochs: np.ndarray,
                   reading_times: np.ndarray, quiet_low: np.ndarray, own: np.ndarray) -> None:
         """Motes ``receivers`` heard data messages (one row each): of mote ``origins``, with
-        liveness bitmaps ``alive`` (n, M) of epochs ``epochs``, read at ``reading_times`` s,
-        ``quiet_low`` when the origin's flag was off and its reading below the threshold, ``own``
-        when sent by the origin itself (not a forward)."""
+        liveness bitmaps ``alive`` of epochs ``epochs`` ((n, M) bool, or (start (n,), window
+        (n, W) bool): ids ``start + column``), read at ``reading_times`` s, ``quiet_low`` when the
+        origin's flag was off and its reading below the threshold, ``own`` when sent by the origin
+        itself (not a forward)."""
         if not self.border_mode or not len(receivers):
             return
         ev = self.evidence
-        listed = alive.any(axis=1)
-        if listed.any():
-            r, lv, e = receivers[listed], alive[listed], epochs[listed]
-            for ek in np.unique(e).tolist():
-                sel = e == ek
-                rr, ll = r[sel], lv[sel]
-                order = np.argsort(rr, kind="stable")
-                rr, ll = rr[order], ll[order]
-                starts = np.flatnonzero(np.r_[True, rr[1:] != rr[:-1]])
-                u = rr[starts]
-                anyl = np.logical_or.reduceat(ll, starts, axis=0)
-                ev[u] = np.where(anyl, np.maximum(ev[u], ek), ev[u])
+        start, win = alive if isinstance(alive, tuple) else (np.zeros(len(receivers), np.int64), alive)
+        rows, cols = np.nonzero(win)
+        if len(rows):  # each listed id: known quiet-low in the message's epoch (the latest epoch wins)
+            r, ids, e = receivers[rows], start[rows] + cols, epochs[rows]
+            e0 = e[0]
+            if (e == e0).all():
+                ev[r, ids] = np.maximum(ev[r, ids], e0)
+            else:
+                np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
         if quiet_low.any():
-            np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]), epoch_of(self.cfg, reading_times[quiet_low]))
+            np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]),
+                          epoch_of(self.cfg, reading_times[quiet_low]).astype(ev.dtype))
         cancel = own & ~quiet_low
         if cancel.any():
             ev[receivers[cancel], origins[cancel]] = _NEVER
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):
-        """Data period of ``motes`` at ``t`` s for ``queries``; ``in_disc`` (n, M) bool is each
-        mote's current query disc, ``depths`` (n,) its hop depth in that query's tree. Returns
-        (border flag, forward, kind: FLAGGED / HEARTBEAT / FLAG_CHANGE / FLAG_OFF, missing
-        tuples per mote, liveness bitmap (n, M) bool, its epoch (n,))."""
+        """Data period of ``motes`` at ``t`` s for ``queries``; ``in_disc`` (n, K) bool is whether
+        each mote's neighbours (``nbr[motes]``, padding False) lie in its current query disc,
+        ``depths`` (n,) its hop depth in that query's tree. Returns (border flag, forward, kind:
+        FLAGGED / HEARTBEAT / FLAG_CHANGE / FLAG_OFF, missing tuples per mote, liveness bitmaps
+        as (start (n,), window (n, ``bitmap_width``) bool): ids ``start + column``, their epoch (n,))."""
         cfg = self.cfg
-        n, m = len(motes), self.flag.shape[0]
+        n = len(motes)
         child = self.child_q[motes] >= (queries - self._child_queries)[:, None]
-        heard = self.last_heard[motes, :-1] > self.prev_tick[motes][:, None]
+        heard = self._heard[motes] > self.prev_tick[motes][:, None]
         miss = np.where(child & ~heard, self.miss[motes] + 1, 0)
         was = self.missing[motes]
         mis = (was | (child & (miss >= self._report_after))) & ~heard & in_disc
@@ -253,12 +297,14 @@ class MoteLogic:
         self.prev_tick[motes] = t
         has_missing = listed.any(axis=1)
         missing = _empty(n)
-        for i in np.flatnonzero(has_missing):
-            missing[i] = tuple(int(c) for c in np.flatnonzero(listed[i]))
+        if has_missing.any():
+            nbr = self.nbr[motes]
+            for i in np.flatnonzero(has_missing):
+                missing[i] = tuple(nbr[i, listed[i]].tolist())
         epoch = np.full(n, int(epoch_of(cfg, t)), dtype=np.int64)
         if not self.border_mode:
             flag = np.ones(n, dtype=bool)
-            return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing, np.zeros((n, m), dtype=bool), epoch
+            return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
         thr = cfg.border_threshold
         fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p
         nb_high = self.nb_temp[motes] >= thr
@@ -284,8 +330,21 @@ class MoteLogic:
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
         self.due[motes[flag]] = t  # the first flag-off message after a flagged one goes at once
-        alive = self._bitmap(motes, int(epoch[0]), listed.sum(axis=1))
+        alive = self._window(self._bitmap(motes, int(epoch[0]), listed.sum(axis=1)))
         return flag, flag | beat, kind.astype(np.int8), missing, alive, epoch
+
+    def _no_bitmaps(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros(n, dtype=np.int64), np.zeros((n, self.bitmap_width), dtype=bool)
+
+    def _window(self, alive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n, M) bitmaps as (start (n,), window (n, W) bool): each bitmap's ids span at most W
+        (``_bitmap`` truncates wider sets), so its window starts at its least id (at most M - W)."""
+        n, m = alive.shape
+        w = self.bitmap_width
+        if not n or not alive.any():
+            return self._no_bitmaps(n)
+        start = np.minimum(np.argmax(alive, axis=1), m - w).astype(np.int64)
+        return start, np.take_along_axis(alive, start[:, None] + np.arange(w), axis=1)
 
     def _bitmap(self, motes: np.ndarray, epoch: int, n_missing: np.ndarray) -> np.ndarray:
         """(n, M) bool: the quiet-low motes each of ``motes`` knows alive in ``epoch``, as far as

@@ -55,6 +55,7 @@ from network.channel import DiskChannel
 from network.config import NetworkConfig
 from network.failures import Failures
 from network.duty import DutyCycle
+from network.links import Links
 from network.energy import energy_report, mote_energy_j
 from network.messages import (BEACON, COL_BEACON, COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX,
                               COL_SHARED, COL_WAKE, COLS, DATA, FLAGGED, FORWARD, QUERY, SHARE, Delivery, MessageCounts,
@@ -71,9 +72,9 @@ ROOT_PARENT, NO_PARENT = -2, -1  # parents() values
 _US = 1_000_000  # clock ticks per second
 # batch columns: sender, kind, query, origin, reading time, reading, border flag, forward bit,
 # destination, missing tuples, hops so far, query depth field, why it travels (FLAGGED .. FLAG_OFF),
-# liveness bitmap (n, M) bool and its epoch (network.mote)
-_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP, _W, _LV, _AE = range(15)
-_NCOL = 15
+# liveness bitmap (a window (n, W) bool of ids from its start), its epoch (network.mote) and its start
+_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP, _W, _LV, _AE, _LS = range(16)
+_NCOL = 16
 
 
 def _key(t: float) -> int:
@@ -102,18 +103,23 @@ class SensorNetwork:
         self.read_temperature = read_temperature
         self.channel = channel or DiskChannel(config.radio_range, config.loss, config.radio_delay)
         self.failures = Failures(m, config, self.rng)
-        self.logic = MoteLogic(m, config, config.strategy)
         nr = self.n_robots = int(n_robots)
         if nr < 1:
             raise ValueError(f"n_robots: must be >= 1, got {n_robots}")
+        # the links, per neighbour; a channel without ``neighbours`` gets them as a dense matrix
+        self._sparse = hasattr(self.channel, "neighbours")
+        if self._sparse:
+            self._links = Links(m, nr, *self.channel.neighbours(self.positions))
+        else:
+            self._links = Links.from_dense(self.channel.links(self.positions), nr)
+        self.logic = MoteLogic(m, config, config.strategy, neighbours=self._links.in_neighbours())
+        self._bw = self.logic.bitmap_width
         ranges = [config.query_range] * nr if query_ranges is None else [float(x) for x in query_ranges]
         if len(ranges) != nr or not all(x > 0 for x in ranges):
             raise ValueError(f"query_ranges: expected {nr} radii > 0 m, got {list(query_ranges)}")
         self.query_ranges = tuple(ranges)
         if config.pickup and nr > 1:
             raise ValueError("network.pickup: one robot only (run.robots = 1)")
-        self._links = np.zeros((m + nr, m + nr), dtype=bool)
-        self._links[:m, :m] = self.channel.links(self.positions)
         self._robot_xy = None
         self._robots_xy = [None] * nr  # each robot mote's position (m)
         self._fail = np.append(self.failures.fail_time, [math.inf] * nr)  # view incl. the robots' motes
@@ -172,16 +178,12 @@ class SensorNetwork:
             if robot == 0:
                 self._robot_xy = xy
             m, i = self.n_motes, self.n_motes + robot
-            row = self.channel.links_from(xy, self.positions)
-            self._links[i, :m] = row
-            self._links[:m, i] = row
+            self._links.set_robot(robot, self.channel.links_from(xy, self.positions))
             if self.n_robots > 1:
                 others = [j for j in range(self.n_robots) if j != robot and self._robots_xy[j] is not None]
                 if others:
                     pts = np.array([self._robots_xy[j] for j in others])
-                    near = self.channel.links_from(xy, pts)
-                    self._links[i, np.add(others, m)] = near
-                    self._links[np.add(others, m), i] = near
+                    self._links.set_robot_pair(robot, others, self.channel.links_from(xy, pts))
 
     def advance(self, t: float, robot_xy, robot: int = 0) -> list[Delivery]:
         """Run every event up to ``t`` s with robot ``robot``'s mote at ``robot_xy`` (m) meanwhile
@@ -236,7 +238,7 @@ class SensorNetwork:
         node = self.n_motes + robot
         b = _batch(np.full(n, node), SHARE, np.full(n, best.id), np.full(n, t), np.zeros(n), np.zeros(n, bool),
                    np.ones(n, bool), np.full(n, self._rparent[s, robot]), payload, np.zeros(n, np.int64),
-                   np.full(n, self._rdepth[s, robot]), origin=np.full(n, node), n_motes=self.n_motes)
+                   np.full(n, self._rdepth[s, robot]), origin=np.full(n, node), width=self._bw)
         self._slot(_key(t) + self._rd_us)[1].append(b)
         return n
 
@@ -413,7 +415,7 @@ class SensorNetwork:
                 self._qcounts = np.vstack([self._qcounts, np.zeros_like(self._qcounts)])
             batch = _batch(np.array([m + robot]), QUERY, np.array([qid]), np.array([t]), np.zeros(1),
                            np.zeros(1, bool), np.zeros(1, bool), np.array([dest]), _empty(1), np.zeros(1, np.int64),
-                           np.zeros(1, np.int64), n_motes=m)
+                           np.zeros(1, np.int64), width=self._bw)
             self._slot(k + self._rd_us)[1].append(batch)
         self._slot(k + _key(cfg.query_period))[2] = True
 
@@ -422,7 +424,7 @@ class SensorNetwork:
         m = self.n_motes
         q = max(len(self.queries) - 1, 0)
         b = _batch(np.array([m]), BEACON, np.array([q]), np.array([t]), np.zeros(1), np.zeros(1, bool),
-                   np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64), np.zeros(1, np.int64), n_motes=m)
+                   np.zeros(1, bool), np.array([-1]), _empty(1), np.zeros(1, np.int64), np.zeros(1, np.int64), width=self._bw)
         self._slot(k + self._rd_us)[1].append(b)
         self._slot(k + _key(self.config.beacon_period))[3] = True
 
@@ -451,8 +453,9 @@ class SensorNetwork:
             sensed = sensed + self._noise.normal(0.0, self.config.noise_c, len(motes))
         readings = self.failures.reported(motes, sensed)
         s = qs % self._R
-        flag, fwd, why, missing, alive, epoch = self.logic.originate(motes, qs, readings, t_o, self._disc[s],
-                                                                     self._depth[s, motes])
+        lg = self.logic
+        in_disc = self._disc[s[:, None], lg.nbr[motes]] & lg.valid[motes]
+        flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, self._depth[s, motes])
         n = len(motes)
         b = _batch(motes, DATA, qs, np.full(n, t_o), readings, flag, fwd, self._parent[s, motes],
                    missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
@@ -507,7 +510,8 @@ class SensorNetwork:
         kind, q = b[_K], b[_Q]
         self._count(kind, b[_W], q)  # transmissions, by kind and why
         self._tx += np.bincount(sender, minlength=m + self.n_robots)
-        ti, rj, tried = self.channel.receive(self._links, sender, self._fail > t, self.rng)
+        links = self._links if self._sparse else self._links.dense()
+        ti, rj, tried = self.channel.receive(links, sender, self._fail > t, self.rng)
         self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
         if self.duty is not None and len(rj):
             asleep = ~self.duty.awake(rj, t)
@@ -540,7 +544,7 @@ class SensorNetwork:
         first = first[live[first]]
         self._add(COL_WAKE, b[_Q][first])
         self._tx += np.bincount(sender[first], minlength=self.n_motes + self.n_robots)
-        ok = live & (self._fail[rj] > t) & self._links[sender, rj]
+        ok = live & (self._fail[rj] > t) & self._links.has(sender, rj)
         if not ok.all():
             b = tuple(c[ok] for c in b)
             rj = rj[ok]
@@ -583,7 +587,7 @@ class SensorNetwork:
         mdat = mote_rx & carried  # data and forwards heard by motes: liveness evidence
         if mdat.any() and self.logic.border_mode:
             di = ti[mdat]
-            self.logic.overheard(rj[mdat], b[_O][di], b[_LV][di], b[_AE][di], b[_RT][di],
+            self.logic.overheard(rj[mdat], b[_O][di], (b[_LS][di], b[_LV][di]), b[_AE][di], b[_RT][di],
                                  ~b[_B][di] & (b[_T][di] < self.config.border_threshold), k[mdat] == DATA)
         md = (carried | (k == SHARE)) & (rj == b[_D][ti])  # addressed: data, forwards and share packets
         if not md.any():
@@ -601,7 +605,7 @@ class SensorNetwork:
                 nk = np.where(kind[am] == SHARE, SHARE, FORWARD).astype(np.int8)
                 nb = (rm, nk, qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
                       b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
-                      b[_LV][am], b[_AE][am])
+                      b[_LV][am], b[_AE][am], b[_LS][am])
                 if self.config.pickup:
                     near = self._near_robot(t + self._proc, rm)
                     nb[_D][near] = m  # the robot is in range: straight to its mote
@@ -629,7 +633,7 @@ class SensorNetwork:
                     continue
                 qq = self.queries[qi]
                 lv = b[_LV][i]
-                alive = tuple(np.flatnonzero(lv).tolist()) if lv.any() else ()
+                alive = tuple((np.flatnonzero(lv) + b[_LS][i]).tolist()) if lv.any() else ()
                 since = float(b[_AE][i]) * epoch_s if alive else -math.inf
                 self._pending[robot].append(Delivery(o, (float(pos[o, 0]), float(pos[o, 1])), float(b[_T][i]),
                                                      float(b[_RT][i]), arrival, bool(b[_B][i]), b[_MS][i],
@@ -660,7 +664,7 @@ class SensorNetwork:
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
             _batch(r, QUERY, q, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
-                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), depth, n_motes=self.n_motes))
+                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
         inside = self._disc[q % self._R, r]
         q, r = q[inside], r[inside]
         for qq in np.unique(q).tolist():
@@ -712,7 +716,7 @@ class SensorNetwork:
         self._slot(_key(t_send) + self._rd_us)[1].append(
             _batch(gr, QUERY, gq, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
                    self._pick[gq % self._R], _empty(n), np.zeros(n, np.int64), np.zeros(n, np.int64),
-                   n_motes=self.n_motes))
+                   width=self._bw))
 
     # -- counting ----------------------------------------------------------------------------
     def _count(self, kind: np.ndarray, why: np.ndarray, q: np.ndarray) -> None:
@@ -751,15 +755,16 @@ class SensorNetwork:
 
 
 def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None, why=None,
-           alive=None, epoch=None, n_motes=0):
+           alive=None, epoch=None, width=0):
+    """One batch of packets, a tuple of columns (``_S`` .. ``_LS``); ``alive``: (start, window)."""
     n = len(sender)
+    start, window = (np.zeros(n, np.int64), np.zeros((n, width), bool)) if alive is None else alive
     return (np.asarray(sender, np.int64), np.full(n, kind, np.int8), np.asarray(q, np.int64),
             np.asarray(sender if origin is None else origin, np.int64), np.asarray(rtime, float),
             np.asarray(temp, float), np.asarray(border, bool), np.asarray(fwd, bool), np.asarray(dest, np.int64),
             missing, np.asarray(hops, np.int64), np.asarray(depth, np.int64),
             np.full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8),
-            np.zeros((n, n_motes), bool) if alive is None else alive,
-            np.full(n, -1, np.int64) if epoch is None else np.asarray(epoch, np.int64))
+            window, np.full(n, -1, np.int64) if epoch is None else np.asarray(epoch, np.int64), start)
 
 
 def _concat(batches: list) -> tuple:

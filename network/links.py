@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Up to this many nodes (M + R) a dense (N, N) copy is kept as well: cheaper per batch.
+DENSE_MAX = 2048
+
 
 class Links:
     """Links of ``n_motes`` motes given as CSR out-lists (``indptr`` (M + 1,), ``indices``,
@@ -28,7 +31,10 @@ class Links:
         self.robot_out = np.zeros((self.nr, m), dtype=bool)  # robot r -> mote i (and i -> r)
         self.robot_in = np.zeros((self.nr, m), dtype=bool)  # mote i -> robot r
         self.robots = np.zeros((self.nr, self.nr), dtype=bool)  # robot a -> robot b
+        self._keep = m + self.nr <= DENSE_MAX
         self._dense = None
+        if self._keep:
+            self.dense()
 
     @classmethod
     def from_dense(cls, links: np.ndarray, n_robots: int) -> "Links":
@@ -42,14 +48,22 @@ class Links:
         ``heard_by`` those that hear it (default the same)."""
         self.robot_in[robot] = hears
         self.robot_out[robot] = hears if heard_by is None else heard_by
-        self._dense = None
+        if self._keep:
+            i = self.m + robot
+            self._dense[i, :self.m] = self.robot_out[robot]
+            self._dense[:self.m, i] = self.robot_in[robot]
+        else:
+            self._dense = None
 
     def set_robot_pair(self, a: int, others, near: np.ndarray) -> None:
         """Symmetric links between robot ``a``'s mote and robots ``others``' (``near`` bool each)."""
         others = np.asarray(others, dtype=np.int64)
         self.robots[a, others] = near
         self.robots[others, a] = near
-        self._dense = None
+        if self._keep:
+            self._dense[self.m:, self.m:] = self.robots
+        else:
+            self._dense = None
 
     def dense(self) -> np.ndarray:
         """(M + R, M + R) bool: ``[i, j]`` when j hears i (built on demand, kept until a robot moves)."""
@@ -70,6 +84,8 @@ class Links:
         """(n,) bool: whether each ``receivers[i]`` hears ``senders[i]``."""
         s = np.asarray(senders, dtype=np.int64)
         r = np.asarray(receivers, dtype=np.int64)
+        if self._keep:
+            return self._dense[s, r]
         m = self.m
         out = np.zeros(len(s), dtype=bool)
         mm = (s < m) & (r < m)
@@ -90,6 +106,10 @@ class Links:
         ``senders``, receiver id) in row-major order (sender by sender, receivers ascending), as
         ``np.nonzero(dense[senders] & can_hear)`` gives them, and the links per sender."""
         s = np.asarray(senders, dtype=np.int64)
+        if self._keep:
+            tried = self._dense[s] & can_hear[None, :]
+            ti, rj = np.nonzero(tried)
+            return ti, rj, tried.sum(axis=1)
         n, m = len(s), self.m
         mote = s < m
         sm = np.where(mote, s, 0)

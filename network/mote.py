@@ -66,6 +66,7 @@ from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness
 from network.messages import empty_tuples as _empty
 
 _NEVER = -1  # evidence epoch meaning "no evidence"
+_COLMAP_MAX = 2048  # up to this many motes a dense (M, M) map finds a pair's column
 
 
 def report_periods(config) -> int:
@@ -172,6 +173,11 @@ class MoteLogic:
         k = self.nbr.shape[1]
         # the flat column of pair (hearer i, mote j): its rank in the sorted keys i * (M + 1) + j
         self._keys = (np.arange(m, dtype=np.int64)[:, None] * (m + 1) + np.where(self.valid, self.nbr, m)).reshape(-1)
+        self._colmap = None  # small networks: the flat index of every pair, (M, M)
+        if m <= _COLMAP_MAX:
+            self._colmap = np.zeros((m, m), dtype=np.int64)
+            r, c = np.nonzero(self.valid)
+            self._colmap[r, self.nbr[r, c]] = r * k + c
         self.nb_temp = np.zeros((m, k))
         self.nb_time = np.full((m, k), -np.inf)
         self._heard = np.full((m, k), -np.inf)  # s: when each mote last heard each neighbour
@@ -213,6 +219,8 @@ class MoteLogic:
 
     def _col(self, hearers: np.ndarray, motes: np.ndarray) -> np.ndarray:
         """Flat index into the (M, K) arrays of each pair (hearer, mote), mote a neighbour."""
+        if self._colmap is not None:
+            return self._colmap[hearers, motes]
         return np.searchsorted(self._keys, hearers * (len(self.nbr) + 1) + motes)
 
     def heard(self, receivers: np.ndarray, senders: np.ndarray, t: float,
@@ -251,21 +259,42 @@ class MoteLogic:
         if not self.border_mode or not len(receivers):
             return
         ev = self.evidence
+        m = ev.shape[1]
         start, win = alive if isinstance(alive, tuple) else (np.zeros(len(receivers), np.int64), alive)
-        rows, cols = np.nonzero(win)
-        if len(rows):  # each listed id: known quiet-low in the message's epoch (the latest epoch wins)
-            r, ids, e = receivers[rows], start[rows] + cols, epochs[rows]
-            e0 = e[0]
-            if (e == e0).all():
-                ev[r, ids] = np.maximum(ev[r, ids], e0)
-            else:
-                np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
+        if win.shape[1] == m:  # whole rows: or-reduce them per hearer and epoch
+            self._rows_heard(receivers, win, epochs)
+        else:  # windows: each listed id is known quiet-low in the message's epoch (the latest epoch wins)
+            rows, cols = np.nonzero(win)
+            if len(rows):
+                r, ids, e = receivers[rows], start[rows] + cols, epochs[rows]
+                e0 = e[0]
+                if (e == e0).all():
+                    ev[r, ids] = np.maximum(ev[r, ids], e0)
+                else:
+                    np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
         if quiet_low.any():
             np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]),
                           epoch_of(self.cfg, reading_times[quiet_low]).astype(ev.dtype))
         cancel = own & ~quiet_low
         if cancel.any():
             ev[receivers[cancel], origins[cancel]] = _NEVER
+
+    def _rows_heard(self, receivers: np.ndarray, alive: np.ndarray, epochs: np.ndarray) -> None:
+        """Evidence from whole (n, M) bitmaps ``alive`` heard by ``receivers`` in ``epochs``."""
+        ev = self.evidence
+        listed = alive.any(axis=1)
+        if not listed.any():
+            return
+        r, lv, e = receivers[listed], alive[listed], epochs[listed]
+        for ek in np.unique(e).tolist():
+            sel = e == ek
+            rr, ll = r[sel], lv[sel]
+            order = np.argsort(rr, kind="stable")
+            rr, ll = rr[order], ll[order]
+            starts = np.flatnonzero(np.r_[True, rr[1:] != rr[:-1]])
+            u = rr[starts]
+            anyl = np.logical_or.reduceat(ll, starts, axis=0)
+            ev[u] = np.where(anyl, np.maximum(ev[u], ek), ev[u])
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):

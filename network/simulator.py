@@ -96,6 +96,7 @@ class SensorNetwork:
         config.validate()
         self.config = config
         self.positions = np.asarray(mote_positions, dtype=float).reshape(-1, 2)
+        self._xy = [tuple(p) for p in self.positions.tolist()]  # each mote's (x, y) m, as a delivery gives it
         m = self.n_motes = len(self.positions)
         if m == 0:
             raise ValueError("mote_positions: no motes")
@@ -621,23 +622,28 @@ class SensorNetwork:
         ar, robots = ar[fw], robots[fw]
         if len(ar):
             arrival = t + self._proc
-            pos = self.positions
+            pos = self._xy
             epoch_s = self.config.liveness_epoch
-            for i, robot in zip(ar.tolist(), robots.tolist()):
-                o, qi = int(b[_O][i]), int(b[_Q][i])
-                if kind[i] == SHARE:
-                    self._pending[robot].extend(
-                        Delivery(int(mid), (float(pos[mid, 0]), float(pos[mid, 1])), float(temp), float(rt), arrival,
-                                 bool(border), hops=int(b[_H][i]) + 1, shared_by=o - m, via=qi)
-                        for mid, temp, rt, border in b[_MS][i])
+            ms = b[_MS][ar]
+            lv = b[_LV][ar]
+            listed = lv.any(axis=1).tolist() if lv.shape[1] else [False] * len(ar)
+            queries = self.queries
+            pending = self._pending
+            for j, (i, robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
+                    ar.tolist(), robots.tolist(), b[_O][ar].tolist(), b[_Q][ar].tolist(), kind[ar].tolist(),
+                    b[_T][ar].tolist(), b[_RT][ar].tolist(), b[_B][ar].tolist(), b[_H][ar].tolist(),
+                    b[_AE][ar].tolist(), b[_LS][ar].tolist())):
+                if k == SHARE:
+                    pending[robot].extend(
+                        Delivery(int(mid), pos[mid], float(temp), float(rt), arrival,
+                                 bool(border), hops=hops + 1, shared_by=o - m, via=qi)
+                        for mid, temp, rt, border in ms[j])
                     continue
-                qq = self.queries[qi]
-                lv = b[_LV][i]
-                alive = tuple((np.flatnonzero(lv) + b[_LS][i]).tolist()) if lv.any() else ()
-                since = float(b[_AE][i]) * epoch_s if alive else -math.inf
-                self._pending[robot].append(Delivery(o, (float(pos[o, 0]), float(pos[o, 1])), float(b[_T][i]),
-                                                     float(b[_RT][i]), arrival, bool(b[_B][i]), b[_MS][i],
-                                                     int(b[_H][i]) + 1, qi, qq.center, qq.radius, alive, since))
+                qq = queries[qi]
+                alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
+                since = ae * epoch_s if alive else -math.inf
+                pending[robot].append(Delivery(o, pos[o], temp, rt, arrival, border, ms[j], hops + 1, qi, qq.center,
+                                               qq.radius, alive, since))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
         q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]

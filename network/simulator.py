@@ -32,6 +32,12 @@ sends nothing. A data message is one packet whatever it carries (reading, missin
 bitmap: ``network.messages.data_layout`` says how it fits in the payload), counted once; every
 mote that hears a data message or a forward takes in its liveness bitmap (``network.mote``).
 
+Storage: the links (``network.links``, found with a k-d tree) and what each mote keeps about
+another (``network.mote``) are kept per radio neighbour, so memory grows with M x neighbours
+(10,000 motes: ~0.15 GB for the whole process); a liveness bitmap travels as a window of at
+most ``MoteLogic.bitmap_width`` ids from its first id; only border-response's liveness evidence
+is (M, M) (int32: 0.4 GB at 10,000 motes). Which parts are stored how changes no message.
+
 Optional parts, all off by default (the defaults run exactly the model above): pick-up points
 (``network.pickup``: queries rooted at a mote on the robot's route that holds the answers),
 sensor noise (``noise_c``: Gaussian, from a child of the network's seed stream, so the loss draws

@@ -6,8 +6,10 @@ dt = 10 s), 20 % loss, 600 s simulated, ``advance`` called every 0.1 s as the ep
 the robot's mote sits at the start (10, 10), so the far corner is 9 hops away. At scale (not in
 ``quick``): 10,000 motes on a 1 km x 1 km grid (10 m apart, the east half hot), one global
 spatiotemporal query every 10 s, the robot's mote at (100, 100), 30 s simulated: the real-time
-ratio by CPU time, the set-up's CPU time and the process's peak resident memory (its per-mote
-state is dense, (M, M) arrays: ~5.5 GB).
+ratio by CPU time, the set-up's CPU time and the process's peak resident memory (~0.15 GB: the
+motes' state is kept per radio neighbour, ``network.links`` and ``network.mote.MoteLogic``'s
+(M, K) arrays, K ~ 8 neighbours here; only border-response's liveness evidence is (M, M), and
+this workload is spatiotemporal).
 """
 from __future__ import annotations
 

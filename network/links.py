@@ -16,7 +16,7 @@ DENSE_MAX = 2048
 
 class Links:
     """Links of ``n_motes`` motes given as CSR out-lists (``indptr`` (M + 1,), ``indices``,
-    each row ascending, no self links) and of ``n_robots`` robots' motes (none until set)."""
+    each row ascending) and of ``n_robots`` robots' motes (none until set)."""
 
     def __init__(self, n_motes: int, n_robots: int, indptr: np.ndarray, indices: np.ndarray):
         m = self.m = int(n_motes)
@@ -38,9 +38,9 @@ class Links:
 
     @classmethod
     def from_dense(cls, links: np.ndarray, n_robots: int) -> "Links":
-        """From an (M, M) bool matrix (``links[i, j]``: j hears i)."""
+        """From an (M, M) bool matrix (``links[i, j]``: j hears i; kept as it is, diagonal too)."""
         a = np.asarray(links, dtype=bool)
-        s, r = np.nonzero(a & ~np.eye(len(a), dtype=bool))
+        s, r = np.nonzero(a)
         return cls(len(a), n_robots, np.r_[0, np.cumsum(np.bincount(s, minlength=len(a)))], r)
 
     def set_robot(self, robot: int, hears: np.ndarray, heard_by: np.ndarray | None = None) -> None:

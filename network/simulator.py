@@ -152,6 +152,7 @@ class SensorNetwork:
         self._rparent = np.full((r, nr), NO_PARENT, dtype=np.int64)  # robots' motes in others' trees
         self._rdepth = np.full((r, nr), -1, dtype=np.int64)
         self._counts = np.zeros(len(COLS), dtype=np.int64)
+        self._coltab = _count_columns(nr > 1, config.pickup)  # counts column of each (kind, why)
         self._qcounts = np.zeros((16, len(COLS)), dtype=np.int64)
         self._slots: dict[int, list] = {}
         self._heap: list[int] = []
@@ -515,18 +516,25 @@ class SensorNetwork:
             if not len(sender):
                 return
         kind, q = b[_K], b[_Q]
-        self._count(kind, b[_W], q)  # transmissions, by kind and why
+        q0 = int(q[0])
+        one = q0 if (q == q0).all() else None
+        self._count(kind, b[_W], q, one)  # transmissions, by kind and why
         self._tx += np.bincount(sender, minlength=m + self.n_robots)
         links = self._links if self._sparse else self._links.dense()
         ti, rj, tried = self.channel.receive(links, sender, self._fail > t, self.rng)
-        self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
+        if one is None:
+            self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
+        else:
+            lost = int(tried.sum()) - len(ti)
+            self._qcounts[one, COL_LOST] += lost
+            self._counts[COL_LOST] += lost
         if self.duty is not None and len(rj):
             asleep = ~self.duty.awake(rj, t)
             if asleep.any():
                 self._wait_for_wake(t, b, ti[asleep], rj[asleep])
                 ti, rj = ti[~asleep], rj[~asleep]
         self._pid += len(sender)
-        self._handle(t, b, ti, rj)
+        self._handle(t, b, ti, rj, one)
 
     def _wait_for_wake(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray) -> None:
         """Receptions (packet ``ti`` of ``b`` by mote ``rj``) of sleeping motes: each sender sends
@@ -558,14 +566,19 @@ class SensorNetwork:
         if len(rj):
             self._handle(t, b, np.arange(len(rj)), rj)
 
-    def _handle(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray) -> None:
-        """What the receivers ``rj`` do with packets ``ti`` of batch ``b`` landing at ``t``."""
+    def _handle(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray, one=None) -> None:
+        """What the receivers ``rj`` do with packets ``ti`` of batch ``b`` landing at ``t``
+        (``one``: the query of every packet, when they share one)."""
         m = self.n_motes
         sender, kind, q = b[_S], b[_K], b[_Q]
-        qr = q[ti]
         to_robot = rj >= m
-        self._add(COL_RX, qr)
-        self._add(COL_ROBOT_RX, qr[to_robot])
+        if one is None:
+            qr = q[ti]
+            self._add(COL_RX, qr)
+            self._add(COL_ROBOT_RX, qr[to_robot])
+        else:
+            self._add(COL_RX, ti, one=one)
+            self._add(COL_ROBOT_RX, ti[to_robot], one=one)
         self._rx += np.bincount(rj, minlength=m + self.n_robots)
         k = kind[ti]
         snd = sender[ti]
@@ -731,14 +744,11 @@ class SensorNetwork:
                    width=self._bw))
 
     # -- counting ----------------------------------------------------------------------------
-    def _count(self, kind: np.ndarray, why: np.ndarray, q: np.ndarray) -> None:
-        col = np.where(kind == QUERY, 0, np.where(kind == DATA, COL_DATA, COL_FORWARD) + why)
-        if self.n_robots > 1:
-            col = np.where(kind == SHARE, COL_SHARED, col)
-        if self.config.pickup:
-            col = np.where(kind == BEACON, COL_BEACON, col)
-        q0 = q[0]
-        if (q == q0).all():  # the usual case: one query's packets
+    def _count(self, kind: np.ndarray, why: np.ndarray, q: np.ndarray, one=None) -> None:
+        """Count transmissions by column; ``one``: the query of every packet, when they share one."""
+        col = self._coltab[kind, why]
+        if one is not None:  # the usual case: one query's packets
+            q0 = one
             c = np.bincount(col, minlength=COL_RX)
             if len(c) > COL_RX:
                 self._qcounts[q0] += np.pad(c, (0, len(COLS) - len(c)))
@@ -750,7 +760,14 @@ class SensorNetwork:
         for c in np.unique(col).tolist():
             self._add(c, q[col == c])
 
-    def _add(self, col: int, q: np.ndarray, weights: np.ndarray | None = None) -> None:
+    def _add(self, col: int, q: np.ndarray, weights: np.ndarray | None = None, one=None) -> None:
+        """Add to column ``col`` one per entry of ``q`` (query ids) or ``weights``; ``one``: the
+        query of every entry, when they share one."""
+        if one is not None:
+            v = len(q) if weights is None else int(weights.sum())
+            self._qcounts[one, col] += v
+            self._counts[col] += v
+            return
         if not len(q):
             return
         lo = int(q.min())
@@ -780,4 +797,19 @@ def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth
 
 
 def _concat(batches: list) -> tuple:
-    return tuple(np.concatenate([b[i] for b in batches]) for i in range(_NCOL))
+    return tuple(map(np.concatenate, zip(*batches)))
+
+
+def _count_columns(several_robots: bool, pickup: bool) -> np.ndarray:
+    """(5, 4) int: the counts column (``network.messages.COLS``) of a transmission of each kind
+    (QUERY .. BEACON) and why (FLAGGED .. FLAG_OFF)."""
+    tab = np.empty((5, 4), dtype=np.int64)
+    for kind in range(5):
+        for why in range(4):
+            c = 0 if kind == QUERY else (COL_DATA if kind == DATA else COL_FORWARD) + why
+            if several_robots and kind == SHARE:
+                c = COL_SHARED
+            if pickup and kind == BEACON:
+                c = COL_BEACON
+            tab[kind, why] = c
+    return tab

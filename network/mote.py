@@ -370,6 +370,8 @@ class MoteLogic:
         (``_bitmap`` truncates wider sets), so its window starts at its least id (at most M - W)."""
         n, m = alive.shape
         w = self.bitmap_width
+        if w == m:  # every bitmap fits whole: its window is its row
+            return np.zeros(n, dtype=np.int64), alive
         if not n or not alive.any():
             return self._no_bitmaps(n)
         start = np.minimum(np.argmax(alive, axis=1), m - w).astype(np.int64)

@@ -348,6 +348,11 @@ class _Conv:
     """Sums of linear 2D convolutions of (ny, nx) fields with fixed kernels, by real FFT.
 
     ``kernels[i][j]`` is applied to input field j to make output i: out_i = sum_j k_ij * f_j.
+    The kernels' spectra are computed once. A 2D real FFT is a real FFT of every row, then a
+    complex FFT of every column (the inverse: columns, then rows), so the rows that are zero
+    in the padded input (outside the fields' band of nonzero rows) and those of the output
+    that are cut away are skipped: the same numbers as ``irfft2(sum hat * rfft2(padded))`` bit
+    for bit, at about half the work. An all-zero field adds nothing and is skipped.
     """
 
     def __init__(self, shape, kernels):
@@ -356,7 +361,8 @@ class _Conv:
         self.shape = shape
         self.size = (sfft.next_fast_len(ny + 2 * pad, real=True), sfft.next_fast_len(nx + 2 * pad, real=True))
         self.hats = [[self._hat(k) for k in row] for row in kernels]
-        self._in = np.zeros(self.size, np.float32)
+        # the 1 / (number of points) of the inverse 2D FFT, as pocketfft applies it (float32)
+        self._norm = np.float32(np.longdouble(1) / np.longdouble(self.size[0] * self.size[1]))
 
     def _hat(self, k):
         R = k.shape[0] // 2
@@ -364,16 +370,33 @@ class _Conv:
         buf[: k.shape[0], : k.shape[1]] = k
         return sfft.rfft2(np.roll(buf, (-R, -R), axis=(0, 1)))  # kernel centre at index (0, 0)
 
+    def _spectrum(self, f):
+        """rfft2 of ``f`` zero-padded to ``size`` (None if ``f`` is all zero)."""
+        rows = np.flatnonzero(f.any(axis=1))
+        if len(rows) == 0:
+            return None
+        r0, r1 = rows[0], rows[-1] + 1
+        my, mx = self.size
+        band = np.zeros((r1 - r0, mx), np.float32)
+        band[:, : f.shape[1]] = f[r0:r1]
+        half = np.zeros((my, mx // 2 + 1), np.complex64)
+        half[r0:r1] = sfft.rfft(band, axis=1)
+        return sfft.fft(half, axis=0, overwrite_x=True)
+
     def __call__(self, fields, outputs):
         ny, nx = self.shape
-        spectra = []
-        for f in fields:
-            self._in[:ny, :nx] = f
-            spectra.append(sfft.rfft2(self._in))
+        spectra = [self._spectrum(f) for f in fields]
         res = []
         for i in outputs:
-            acc = sum(h * s for h, s in zip(self.hats[i], spectra))
-            res.append(sfft.irfft2(acc, s=self.size)[:ny, :nx])
+            acc = None
+            for h, s in zip(self.hats[i], spectra):
+                if s is not None:
+                    acc = h * s if acc is None else acc + h * s
+            if acc is None:
+                res.append(np.zeros(self.shape, np.float32))
+                continue
+            cols = sfft.ifft(acc, axis=0, norm="forward", overwrite_x=True)
+            res.append(sfft.irfft(cols[:ny], n=self.size[1], axis=1, norm="forward")[:, :nx] * self._norm)
         return res
 
 

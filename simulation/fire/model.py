@@ -405,16 +405,21 @@ class _Conv:
 
 
 def mccaffrey_excess(q_kw: np.ndarray, z: float, ambient_c: float) -> np.ndarray:
-    """McCaffrey (1979) centreline excess gas temperature (K) at height z (m) over Q (kW)."""
+    """McCaffrey (1979) centreline excess gas temperature (K) at height z (m) over Q (kW);
+    0 where Q <= 0 (evaluated only where Q > 0: elementwise, so the same numbers)."""
+    q_kw = np.asarray(q_kw)
     Ta = ambient_c + K0
-    q = np.maximum(q_kw, 1e-12)
+    on = q_kw > 0
+    q = np.maximum(q_kw[on], 1e-12)
     X = z / q**0.4
     c = 0.9 * math.sqrt(2 * G)
     cont = (6.8 / c) ** 2 * Ta
     inter = (1.9 / c) ** 2 * Ta / X
     plume = (1.1 / c) ** 2 * Ta * X ** (-5.0 / 3.0)
-    out = np.where(X < 0.08, cont, np.where(X < 0.2, inter, plume))
-    return np.where(q_kw > 0, out, 0.0)
+    vals = np.where(X < 0.08, cont, np.where(X < 0.2, inter, plume))
+    out = np.zeros(q_kw.shape, vals.dtype)
+    out[on] = vals
+    return out
 
 
 def bead_temperature(gas_c: np.ndarray, q_rad: np.ndarray, p: FireParams) -> np.ndarray:

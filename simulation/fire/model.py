@@ -363,6 +363,12 @@ class _Conv:
         self.hats = [[self._hat(k) for k in row] for row in kernels]
         # the 1 / (number of points) of the inverse 2D FFT, as pocketfft applies it (float32)
         self._norm = np.float32(np.longdouble(1) / np.longdouble(self.size[0] * self.size[1]))
+        self._fields: list = []  # the last call's input fields, their spectra and products
+        self._spectra: list = []
+        self._products: dict = {}
+        self._res: dict = {}
+        #: whether the last call's fields were those of the call before (its outputs reused)
+        self.unchanged = False
 
     def _hat(self, k):
         R = k.shape[0] // 2
@@ -384,20 +390,50 @@ class _Conv:
         return sfft.fft(half, axis=0, overwrite_x=True)
 
     def __call__(self, fields, outputs):
+        """The outputs (read-only arrays) listed in ``outputs`` for these input ``fields``; a
+        field equal to the last call's reuses its spectrum, and equal fields reuse the outputs."""
         ny, nx = self.shape
-        spectra = [self._spectrum(f) for f in fields]
+        fields = [np.asarray(f, np.float32) for f in fields]
+        same = [j < len(self._fields) and np.array_equal(f, self._fields[j]) for j, f in enumerate(fields)]
+        self.unchanged = len(fields) == len(self._fields) and all(same)
+        if not self.unchanged:
+            for j, f in enumerate(fields):
+                if same[j]:
+                    continue
+                if j < len(self._fields):
+                    self._fields[j] = f.copy()
+                    self._spectra[j] = self._spectrum(f)
+                else:
+                    self._fields.append(f.copy())
+                    self._spectra.append(self._spectrum(f))
+                for key in [k for k in self._products if k[1] == j]:
+                    del self._products[key]
+            del self._fields[len(fields):], self._spectra[len(fields):]
+            self._res = {}
         res = []
         for i in outputs:
-            acc = None
-            for h, s in zip(self.hats[i], spectra):
-                if s is not None:
-                    acc = h * s if acc is None else acc + h * s
-            if acc is None:
-                res.append(np.zeros(self.shape, np.float32))
-                continue
-            cols = sfft.ifft(acc, axis=0, norm="forward", overwrite_x=True)
-            res.append(sfft.irfft(cols[:ny], n=self.size[1], axis=1, norm="forward")[:, :nx] * self._norm)
+            if i not in self._res:
+                self._res[i] = self._output(i, len(fields))
+            res.append(self._res[i])
         return res
+
+    def _output(self, i, n_fields):
+        ny, nx = self.shape
+        acc = None
+        for j in range(n_fields):
+            s = self._spectra[j]
+            if s is None:
+                continue
+            if (i, j) not in self._products:
+                self._products[(i, j)] = self.hats[i][j] * s
+            acc = self._products[(i, j)] if acc is None else acc + self._products[(i, j)]
+        if acc is None:
+            out = np.zeros(self.shape, np.float32)
+        else:
+            cols = sfft.ifft(acc, axis=0, norm="forward")
+            out = sfft.irfft(cols[:ny], n=self.size[1], axis=1, norm="forward")[:, :nx] * self._norm
+        out.flags.writeable = False
+        return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -491,53 +527,71 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
     e_ig = np.where(combustible, fuel.heating * fuel.load * q_ig, np.inf).astype(np.float32)  # kJ/m2
     loss = (p.critical_flux / e_ig).astype(np.float32)  # 1/s: de/dt loss = h (T_ig - Ta) e / E_ig
     bed = fuel.bed
+    q_bed = np.where(bed, q_burn, 0.0)  # heat release of the burning cells: beds and ground apart
+    q_ground = np.where(bed, 0.0, q_burn)
+
+    def hrr(burning):
+        return np.where(burning, q_bed, 0.0), np.where(burning, q_ground, 0.0)
 
     t_ig = np.full(shape, np.inf)
     t_out = np.full(shape, np.inf)
     t_ig[burner] = 0.0
     t_out[burner] = fuel.residence[burner]
     energy = np.zeros(shape, np.float32)
+    unburnt = combustible & ~burner
 
     n_frames = int(round(p.duration / p.frame_interval)) + 1
     times = np.linspace(0.0, p.duration, n_frames)
     codes = np.zeros((n_frames,) + shape, np.uint16)
     reading = np.full(shape, p.ambient_c)
+    eq = None
     decay = math.exp(-p.frame_interval / p.tc_tau)
     n_steps = int(round(p.duration / p.dt))
     steps_per_frame = p.frame_interval / p.dt
     next_frame = 1
     t = 0.0
+    burning = (t_ig <= t) & (t < t_out)
+    fields = None  # hrr(burning), made once per time
     desc = f"fire {env.name}" + (f" (fuel draw {draw})" if draw else "")
     bar = tqdm(total=n_steps, desc=desc, unit="s", disable=not progress, leave=False)
     for step in range(1, n_steps + 1):
-        burning = (t_ig <= t) & (t < t_out)
         if burning.any():
-            hrr = np.where(burning, q_burn, 0.0)
-            (flux,) = spread((np.where(bed, hrr, 0.0), np.where(bed, 0.0, hrr)), (0,))
-            unburnt = np.isinf(t_ig) & combustible
-            energy += p.dt * (np.maximum(flux, 0.0) - loss * energy)
+            (flux,) = spread(fields or hrr(burning), (0,))
+            gain = np.maximum(flux, 0.0)
+            gain -= loss * energy
+            gain *= p.dt
+            energy += gain
             np.maximum(energy, 0.0, out=energy)
             new = unburnt & (energy >= e_ig)
-            t_ig[new] = t + p.dt
-            t_out[new] = t + p.dt + fuel.residence[new]
+            if new.any():
+                t_ig[new] = t + p.dt
+                t_out[new] = t + p.dt + fuel.residence[new]
+                unburnt &= ~new
         elif t <= hold:
             bar.close()
             return None
         t = step * p.dt
+        burning = (t_ig <= t) & (t < t_out)
+        fields = None
         while next_frame < n_frames and step >= next_frame * steps_per_frame - 1e-9:
             tf = times[next_frame]
-            burning_f = (t_ig <= tf) & (tf < t_out)
+            burning_f = burning if tf == t else (t_ig <= tf) & (tf < t_out)
             if burning_f.any() or reading.max() > p.ambient_c + p.store_floor_k:
-                hrr_f = np.where(burning_f, q_burn, 0.0)
-                q_loc, q_rad = sensor((np.where(bed, hrr_f, 0.0), np.where(bed, 0.0, hrr_f)), (0, 1))
-                gas = p.ambient_c + mccaffrey_excess(np.maximum(q_loc, 0.0), p.sensor_height, p.ambient_c)
-                eq = bead_temperature(gas, np.maximum(q_rad, 0.0), p)
-                reading = eq + (reading - eq) * decay
+                fields_f = hrr(burning_f)
+                if tf == t:
+                    fields = fields_f
+                q_loc, q_rad = sensor(fields_f, (0, 1))
+                if eq is None or not sensor.unchanged:
+                    gas = p.ambient_c + mccaffrey_excess(np.maximum(q_loc, 0.0), p.sensor_height, p.ambient_c)
+                    eq = bead_temperature(gas, np.maximum(q_rad, 0.0), p)
+                reading -= eq
+                reading *= decay
+                reading += eq
                 np.minimum(reading, p.ceiling_c, out=reading)
                 codes[next_frame] = encode_excess(reading - p.ambient_c)
             next_frame += 1
         bar.update(1)
     bar.close()
-    if t <= hold and not ((t_ig <= t) & (t < t_out)).any():
+    if t <= hold and not burning.any():
         return None
     return FireRun(times, codes, t_ig.astype(np.float32), t_out.astype(np.float32), fuel.load.astype(np.float32), draw)

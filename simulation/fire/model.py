@@ -464,12 +464,27 @@ def bead_temperature(gas_c: np.ndarray, q_rad: np.ndarray, p: FireParams) -> np.
     Ta = p.ambient_c + K0
     a = np.float32(p.tc_emissivity * STEFAN_BOLTZMANN_KW)
     h = np.float32(p.tc_h)
-    rhs = np.float32(p.tc_emissivity) * q_rad + h * Tg + a * np.float32(Ta) ** 4
-    Tb = Tg + np.float32(p.tc_emissivity / p.tc_h) * q_rad  # upper bound: f convex increasing, Newton from above
-    for _ in range(5):
-        Tb2 = Tb * Tb
-        Tb = Tb - (h * Tb + a * Tb2 * Tb2 - rhs) / (h + 4 * a * Tb2 * Tb)
-    return np.maximum(Tb - K0, p.ambient_c)
+    # in place, operation for operation as written out (IEEE + - * / commute): the same numbers
+    rhs = np.float32(p.tc_emissivity) * q_rad  # eps q_rad + h Tg + a Ta^4
+    rhs += h * Tg
+    rhs += a * np.float32(Ta) ** 4
+    Tb = np.float32(p.tc_emissivity / p.tc_h) * q_rad  # upper bound: f convex increasing, Newton from above
+    Tb += Tg
+    a4 = 4 * a
+    Tb2, num, den = np.empty_like(Tb), np.empty_like(Tb), np.empty_like(Tb)
+    for _ in range(5):  # Tb -= (h Tb + a Tb^4 - rhs) / (h + 4 a Tb^3)
+        np.multiply(Tb, Tb, out=Tb2)
+        np.multiply(a, Tb2, out=num)
+        num *= Tb2
+        num += np.multiply(h, Tb, out=den)
+        num -= rhs
+        np.multiply(a4, Tb2, out=den)
+        den *= Tb
+        den += h
+        num /= den
+        Tb -= num
+    Tb -= K0
+    return np.maximum(Tb, p.ambient_c)
 
 
 # ---------------------------------------------------------------------------------------------

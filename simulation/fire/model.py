@@ -445,16 +445,19 @@ def mccaffrey_excess(q_kw: np.ndarray, z: float, ambient_c: float) -> np.ndarray
     0 where Q <= 0 (evaluated only where Q > 0: elementwise, so the same numbers)."""
     q_kw = np.asarray(q_kw)
     Ta = ambient_c + K0
-    on = q_kw > 0
-    q = np.maximum(q_kw[on], 1e-12)
-    X = z / q**0.4
+    on = np.flatnonzero(q_kw > 0)
+    X = q_kw.reshape(-1).take(on)
+    np.maximum(X, 1e-12, out=X)
+    X **= 0.4
+    np.divide(z, X, out=X)  # X = z / Q^0.4
     c = 0.9 * math.sqrt(2 * G)
     cont = (6.8 / c) ** 2 * Ta
     inter = (1.9 / c) ** 2 * Ta / X
-    plume = (1.1 / c) ** 2 * Ta * X ** (-5.0 / 3.0)
+    plume = X ** (-5.0 / 3.0)
+    plume *= (1.1 / c) ** 2 * Ta
     vals = np.where(X < 0.08, cont, np.where(X < 0.2, inter, plume))
     out = np.zeros(q_kw.shape, vals.dtype)
-    out[on] = vals
+    out.reshape(-1)[on] = vals
     return out
 
 

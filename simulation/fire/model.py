@@ -391,7 +391,8 @@ class _Conv:
 
     def __call__(self, fields, outputs):
         """The outputs (read-only arrays) listed in ``outputs`` for these input ``fields``; a
-        field equal to the last call's reuses its spectrum, and equal fields reuse the outputs."""
+        field equal to the last call's reuses its spectrum, and equal fields reuse the outputs.
+        The fields are kept (not copied) for that comparison: do not modify them afterwards."""
         ny, nx = self.shape
         fields = [np.asarray(f, np.float32) for f in fields]
         same = [j < len(self._fields) and np.array_equal(f, self._fields[j]) for j, f in enumerate(fields)]
@@ -401,10 +402,10 @@ class _Conv:
                 if same[j]:
                     continue
                 if j < len(self._fields):
-                    self._fields[j] = f.copy()
+                    self._fields[j] = f
                     self._spectra[j] = self._spectrum(f)
                 else:
-                    self._fields.append(f.copy())
+                    self._fields.append(f)
                     self._spectra.append(self._spectrum(f))
                 for key in [k for k in self._products if k[1] == j]:
                     del self._products[key]
@@ -430,7 +431,8 @@ class _Conv:
         if acc is None:
             out = np.zeros(self.shape, np.float32)
         else:
-            cols = sfft.ifft(acc, axis=0, norm="forward")
+            fresh = not any(acc is v for v in self._products.values())  # a sum, not a kept product
+            cols = sfft.ifft(acc, axis=0, norm="forward", overwrite_x=fresh)
             out = sfft.irfft(cols[:ny], n=self.size[1], axis=1, norm="forward")[:, :nx] * self._norm
         out.flags.writeable = False
         return out
@@ -548,8 +550,8 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
     q_bed = np.where(bed, q_burn, 0.0)  # heat release of the burning cells: beds and ground apart
     q_ground = np.where(bed, 0.0, q_burn)
 
-    def hrr(burning):
-        return np.where(burning, q_bed, 0.0), np.where(burning, q_ground, 0.0)
+    def hrr(burning):  # q * True = q, q * False = +0 (q >= 0): np.where's numbers, 4x faster
+        return q_bed * burning, q_ground * burning
 
     t_ig = np.full(shape, np.inf)
     t_out = np.full(shape, np.inf)

@@ -210,9 +210,7 @@ class FireField:
     def save(self, path: str | Path) -> None:
         """Write a compressed .npz atomically (temporary file in the same folder, then rename)."""
         with atomic_path(path) as tmp:
-            # frames as modular uint16 differences from the previous frame: mostly zeros
-            delta = np.diff(self.codes, axis=0, prepend=np.zeros((1,) + self.codes.shape[1:], np.uint16))
-            arrays = dict(times=self.times, delta=delta, frame_max=self.codes.max(axis=(1, 2)),
+            arrays = dict(times=self.times, delta=None, frame_max=self.codes.max(axis=(1, 2)),
                           scale=np.array(self.scale), t_ignite=self.t_ignite, t_burnout=self.t_burnout, load=self.load,
                           geometry=np.array([*self.origin, self.cell, self.ambient_c, *self.bounds]),
                           meta=np.array(json.dumps(self.meta, sort_keys=True)))
@@ -220,7 +218,10 @@ class FireField:
             with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
                 for name, arr in arrays.items():
                     with zf.open(name + ".npy", "w", force_zip64=True) as member:
-                        np.lib.format.write_array(member, np.asanyarray(arr), allow_pickle=False)
+                        if arr is None:
+                            _write_deltas(member, self.codes)
+                        else:
+                            np.lib.format.write_array(member, np.asanyarray(arr), allow_pickle=False)
 
     @classmethod
     def load(cls, path: str | Path) -> "FireField":
@@ -246,6 +247,23 @@ class FireField:
             raise ValueError(f"{path}: frames do not decode to their recorded maxima")
         return cls(d["times"], None, (g[0], g[1]), g[2], g[3], bounds=tuple(g[4:8]), codes=codes,
                    t_ignite=d["t_ignite"], t_burnout=d["t_burnout"], load=d["load"], meta=json.loads(str(d["meta"])))
+
+
+def _write_deltas(member, codes: np.ndarray, chunk: int = 64) -> None:
+    """Write ``codes`` (T, ny, nx) uint16 as the .npy of its frames' modular uint16 differences
+    from the previous frame (the first from zeros; mostly zeros, so they compress well): the
+    array ``np.diff(codes, axis=0, prepend=0)``, made and written ``chunk`` frames at a time."""
+    header = {"descr": np.lib.format.dtype_to_descr(np.dtype(np.uint16)), "fortran_order": False,
+              "shape": codes.shape}
+    np.lib.format.write_array_header_1_0(member, header)
+    prev = np.zeros(codes.shape[1:], np.uint16)
+    for k0 in range(0, len(codes), chunk):
+        block = np.ascontiguousarray(codes[k0:k0 + chunk], np.uint16)
+        d = np.empty_like(block)
+        np.subtract(block[0], prev, out=d[0])
+        np.subtract(block[1:], block[:-1], out=d[1:])
+        member.write(d.data)
+        prev = block[-1]
 
 
 def _decode_deltas(delta: np.ndarray) -> np.ndarray:

@@ -83,9 +83,14 @@ FIRE_SEED_SALT = 0xF1BE_5EED
 TEMP_CODE_K = 1.0 / 16.0
 
 
-def encode_excess(excess) -> np.ndarray:
-    """Excess temperatures (K, >= 0) -> uint16 codes of TEMP_CODE_K."""
-    return np.rint(np.clip(excess, 0.0, 65535 * TEMP_CODE_K) / TEMP_CODE_K).astype(np.uint16)
+def encode_excess(excess, inplace: bool = False) -> np.ndarray:
+    """Excess temperatures (K, >= 0) -> uint16 codes of TEMP_CODE_K; ``inplace``: ``excess``
+    (a float array) is used as the scratch space (same numbers, fewer temporary arrays)."""
+    if not inplace:
+        return np.rint(np.clip(excess, 0.0, 65535 * TEMP_CODE_K) / TEMP_CODE_K).astype(np.uint16)
+    np.clip(excess, 0.0, 65535 * TEMP_CODE_K, out=excess)
+    excess /= TEMP_CODE_K
+    return np.rint(excess, out=excess).astype(np.uint16)
 
 
 @dataclass(frozen=True)
@@ -547,6 +552,7 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
     e_ig = np.where(combustible, fuel.heating * fuel.load * q_ig, np.inf).astype(np.float32)  # kJ/m2
     loss = (p.critical_flux / e_ig).astype(np.float32)  # 1/s: de/dt loss = h (T_ig - Ta) e / E_ig
     bed = fuel.bed
+    residence = fuel.residence.reshape(-1)
     q_bed = np.where(bed, q_burn, 0.0)  # heat release of the burning cells: beds and ground apart
     q_ground = np.where(bed, 0.0, q_burn)
 
@@ -582,11 +588,11 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
             gain *= p.dt
             energy += gain
             np.maximum(energy, 0.0, out=energy)
-            new = unburnt & (energy >= e_ig)
-            if new.any():
-                t_ig[new] = t + p.dt
-                t_out[new] = t + p.dt + fuel.residence[new]
-                unburnt &= ~new
+            new = np.flatnonzero(unburnt & (energy >= e_ig))  # cells ignited in this step
+            if len(new):
+                t_ig.reshape(-1)[new] = t + p.dt
+                t_out.reshape(-1)[new] = t + p.dt + residence.take(new)
+                unburnt.reshape(-1)[new] = False
         elif t <= hold:
             bar.close()
             return None
@@ -608,7 +614,7 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
                 reading *= decay
                 reading += eq
                 np.minimum(reading, p.ceiling_c, out=reading)
-                codes[next_frame] = encode_excess(reading - p.ambient_c)
+                codes[next_frame] = encode_excess(reading - p.ambient_c, inplace=True)
             next_frame += 1
         bar.update(1)
     bar.close()

@@ -249,7 +249,7 @@ class FireField:
                    t_ignite=d["t_ignite"], t_burnout=d["t_burnout"], load=d["load"], meta=json.loads(str(d["meta"])))
 
 
-def _write_deltas(member, codes: np.ndarray, chunk: int = 512) -> None:
+def _write_deltas(member, codes: np.ndarray, chunk: int = 256) -> None:
     """Write ``codes`` (T, ny, nx) uint16 as the .npy of its frames' modular uint16 differences
     from the previous frame (the first from zeros; mostly zeros, so they compress well): the
     array ``np.diff(codes, axis=0, prepend=0)``, made and written ``chunk`` frames at a time."""

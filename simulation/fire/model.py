@@ -582,7 +582,7 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
     bar = tqdm(total=n_steps, desc=desc, unit="s", disable=not progress, leave=False)
     for step in range(1, n_steps + 1):
         if burning.any():
-            (flux,) = spread(fields or hrr(burning), (0,))
+            (flux,) = spread(hrr(burning) if fields is None else fields, (0,))
             gain = np.maximum(flux, 0.0)
             gain -= loss * energy
             gain *= p.dt

@@ -83,9 +83,14 @@ FIRE_SEED_SALT = 0xF1BE_5EED
 TEMP_CODE_K = 1.0 / 16.0
 
 
-def encode_excess(excess) -> np.ndarray:
-    """Excess temperatures (K, >= 0) -> uint16 codes of TEMP_CODE_K."""
-    return np.rint(np.clip(excess, 0.0, 65535 * TEMP_CODE_K) / TEMP_CODE_K).astype(np.uint16)
+def encode_excess(excess, inplace: bool = False) -> np.ndarray:
+    """Excess temperatures (K, >= 0) -> uint16 codes of TEMP_CODE_K; ``inplace``: ``excess``
+    (a float array) is used as the scratch space (same numbers, fewer temporary arrays)."""
+    if not inplace:
+        return np.rint(np.clip(excess, 0.0, 65535 * TEMP_CODE_K) / TEMP_CODE_K).astype(np.uint16)
+    np.clip(excess, 0.0, 65535 * TEMP_CODE_K, out=excess)
+    excess /= TEMP_CODE_K
+    return np.rint(excess, out=excess).astype(np.uint16)
 
 
 @dataclass(frozen=True)
@@ -348,6 +353,11 @@ class _Conv:
     """Sums of linear 2D convolutions of (ny, nx) fields with fixed kernels, by real FFT.
 
     ``kernels[i][j]`` is applied to input field j to make output i: out_i = sum_j k_ij * f_j.
+    The kernels' spectra are computed once. A 2D real FFT is a real FFT of every row, then a
+    complex FFT of every column (the inverse: columns, then rows), so the rows that are zero
+    in the padded input (outside the fields' band of nonzero rows) and those of the output
+    that are cut away are skipped: the same numbers as ``irfft2(sum hat * rfft2(padded))`` bit
+    for bit, at about half the work. An all-zero field adds nothing and is skipped.
     """
 
     def __init__(self, shape, kernels):
@@ -356,7 +366,14 @@ class _Conv:
         self.shape = shape
         self.size = (sfft.next_fast_len(ny + 2 * pad, real=True), sfft.next_fast_len(nx + 2 * pad, real=True))
         self.hats = [[self._hat(k) for k in row] for row in kernels]
-        self._in = np.zeros(self.size, np.float32)
+        # the 1 / (number of points) of the inverse 2D FFT, as pocketfft applies it (float32)
+        self._norm = np.float32(np.longdouble(1) / np.longdouble(self.size[0] * self.size[1]))
+        self._fields: list = []  # the last call's input fields, their spectra and products
+        self._spectra: list = []
+        self._products: dict = {}
+        self._res: dict = {}
+        #: whether the last call's fields were those of the call before (its outputs reused)
+        self.unchanged = False
 
     def _hat(self, k):
         R = k.shape[0] // 2
@@ -364,17 +381,66 @@ class _Conv:
         buf[: k.shape[0], : k.shape[1]] = k
         return sfft.rfft2(np.roll(buf, (-R, -R), axis=(0, 1)))  # kernel centre at index (0, 0)
 
+    def _spectrum(self, f):
+        """rfft2 of ``f`` zero-padded to ``size`` (None if ``f`` is all zero)."""
+        rows = np.flatnonzero(f.any(axis=1))
+        if len(rows) == 0:
+            return None
+        r0, r1 = rows[0], rows[-1] + 1
+        my, mx = self.size
+        band = np.zeros((r1 - r0, mx), np.float32)
+        band[:, : f.shape[1]] = f[r0:r1]
+        half = np.zeros((my, mx // 2 + 1), np.complex64)
+        half[r0:r1] = sfft.rfft(band, axis=1)
+        return sfft.fft(half, axis=0, overwrite_x=True)
+
     def __call__(self, fields, outputs):
+        """The outputs (read-only arrays) listed in ``outputs`` for these input ``fields``; a
+        field equal to the last call's reuses its spectrum, and equal fields reuse the outputs.
+        The fields are kept (not copied) for that comparison: do not modify them afterwards."""
         ny, nx = self.shape
-        spectra = []
-        for f in fields:
-            self._in[:ny, :nx] = f
-            spectra.append(sfft.rfft2(self._in))
+        fields = [np.asarray(f, np.float32) for f in fields]
+        same = [j < len(self._fields) and np.array_equal(f, self._fields[j]) for j, f in enumerate(fields)]
+        self.unchanged = len(fields) == len(self._fields) and all(same)
+        if not self.unchanged:
+            for j, f in enumerate(fields):
+                if same[j]:
+                    continue
+                if j < len(self._fields):
+                    self._fields[j] = f
+                    self._spectra[j] = self._spectrum(f)
+                else:
+                    self._fields.append(f)
+                    self._spectra.append(self._spectrum(f))
+                for key in [k for k in self._products if k[1] == j]:
+                    del self._products[key]
+            del self._fields[len(fields):], self._spectra[len(fields):]
+            self._res = {}
         res = []
         for i in outputs:
-            acc = sum(h * s for h, s in zip(self.hats[i], spectra))
-            res.append(sfft.irfft2(acc, s=self.size)[:ny, :nx])
+            if i not in self._res:
+                self._res[i] = self._output(i, len(fields))
+            res.append(self._res[i])
         return res
+
+    def _output(self, i, n_fields):
+        ny, nx = self.shape
+        acc = None
+        for j in range(n_fields):
+            s = self._spectra[j]
+            if s is None:
+                continue
+            if (i, j) not in self._products:
+                self._products[(i, j)] = self.hats[i][j] * s
+            acc = self._products[(i, j)] if acc is None else acc + self._products[(i, j)]
+        if acc is None:
+            out = np.zeros(self.shape, np.float32)
+        else:
+            fresh = not any(acc is v for v in self._products.values())  # a sum, not a kept product
+            cols = sfft.ifft(acc, axis=0, norm="forward", overwrite_x=fresh)
+            out = sfft.irfft(cols[:ny], n=self.size[1], axis=1, norm="forward")[:, :nx] * self._norm
+        out.flags.writeable = False
+        return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -382,16 +448,24 @@ class _Conv:
 
 
 def mccaffrey_excess(q_kw: np.ndarray, z: float, ambient_c: float) -> np.ndarray:
-    """McCaffrey (1979) centreline excess gas temperature (K) at height z (m) over Q (kW)."""
+    """McCaffrey (1979) centreline excess gas temperature (K) at height z (m) over Q (kW);
+    0 where Q <= 0 (evaluated only where Q > 0: elementwise, so the same numbers)."""
+    q_kw = np.asarray(q_kw)
     Ta = ambient_c + K0
-    q = np.maximum(q_kw, 1e-12)
-    X = z / q**0.4
+    on = np.flatnonzero(q_kw > 0)
+    X = q_kw.reshape(-1).take(on)
+    np.maximum(X, 1e-12, out=X)
+    X **= 0.4
+    np.divide(z, X, out=X)  # X = z / Q^0.4
     c = 0.9 * math.sqrt(2 * G)
     cont = (6.8 / c) ** 2 * Ta
     inter = (1.9 / c) ** 2 * Ta / X
-    plume = (1.1 / c) ** 2 * Ta * X ** (-5.0 / 3.0)
-    out = np.where(X < 0.08, cont, np.where(X < 0.2, inter, plume))
-    return np.where(q_kw > 0, out, 0.0)
+    plume = X ** (-5.0 / 3.0)
+    plume *= (1.1 / c) ** 2 * Ta
+    vals = np.where(X < 0.08, cont, np.where(X < 0.2, inter, plume))
+    out = np.zeros(q_kw.shape, vals.dtype)
+    out.reshape(-1)[on] = vals
+    return out
 
 
 def bead_temperature(gas_c: np.ndarray, q_rad: np.ndarray, p: FireParams) -> np.ndarray:
@@ -400,12 +474,27 @@ def bead_temperature(gas_c: np.ndarray, q_rad: np.ndarray, p: FireParams) -> np.
     Ta = p.ambient_c + K0
     a = np.float32(p.tc_emissivity * STEFAN_BOLTZMANN_KW)
     h = np.float32(p.tc_h)
-    rhs = np.float32(p.tc_emissivity) * q_rad + h * Tg + a * np.float32(Ta) ** 4
-    Tb = Tg + np.float32(p.tc_emissivity / p.tc_h) * q_rad  # upper bound: f convex increasing, Newton from above
-    for _ in range(5):
-        Tb2 = Tb * Tb
-        Tb = Tb - (h * Tb + a * Tb2 * Tb2 - rhs) / (h + 4 * a * Tb2 * Tb)
-    return np.maximum(Tb - K0, p.ambient_c)
+    # in place, operation for operation as written out (IEEE + - * / commute): the same numbers
+    rhs = np.float32(p.tc_emissivity) * q_rad  # eps q_rad + h Tg + a Ta^4
+    rhs += h * Tg
+    rhs += a * np.float32(Ta) ** 4
+    Tb = np.float32(p.tc_emissivity / p.tc_h) * q_rad  # upper bound: f convex increasing, Newton from above
+    Tb += Tg
+    a4 = 4 * a
+    Tb2, num, den = np.empty_like(Tb), np.empty_like(Tb), np.empty_like(Tb)
+    for _ in range(5):  # Tb -= (h Tb + a Tb^4 - rhs) / (h + 4 a Tb^3)
+        np.multiply(Tb, Tb, out=Tb2)
+        np.multiply(a, Tb2, out=num)
+        num *= Tb2
+        num += np.multiply(h, Tb, out=den)
+        num -= rhs
+        np.multiply(a4, Tb2, out=den)
+        den *= Tb
+        den += h
+        num /= den
+        Tb -= num
+    Tb -= K0
+    return np.maximum(Tb, p.ambient_c)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -463,53 +552,72 @@ def _burn(env, p: FireParams, fuel: FuelMap, burner, spread, sensor, hold: float
     e_ig = np.where(combustible, fuel.heating * fuel.load * q_ig, np.inf).astype(np.float32)  # kJ/m2
     loss = (p.critical_flux / e_ig).astype(np.float32)  # 1/s: de/dt loss = h (T_ig - Ta) e / E_ig
     bed = fuel.bed
+    residence = fuel.residence.reshape(-1)
+    q_bed = np.where(bed, q_burn, 0.0)  # heat release of the burning cells: beds and ground apart
+    q_ground = np.where(bed, 0.0, q_burn)
+
+    def hrr(burning):  # q * True = q, q * False = +0 (q >= 0): np.where's numbers, 4x faster
+        return q_bed * burning, q_ground * burning
 
     t_ig = np.full(shape, np.inf)
     t_out = np.full(shape, np.inf)
     t_ig[burner] = 0.0
     t_out[burner] = fuel.residence[burner]
     energy = np.zeros(shape, np.float32)
+    unburnt = combustible & ~burner
 
     n_frames = int(round(p.duration / p.frame_interval)) + 1
     times = np.linspace(0.0, p.duration, n_frames)
     codes = np.zeros((n_frames,) + shape, np.uint16)
     reading = np.full(shape, p.ambient_c)
+    eq = None
     decay = math.exp(-p.frame_interval / p.tc_tau)
     n_steps = int(round(p.duration / p.dt))
     steps_per_frame = p.frame_interval / p.dt
     next_frame = 1
     t = 0.0
+    burning = (t_ig <= t) & (t < t_out)
+    fields = None  # hrr(burning), made once per time
     desc = f"fire {env.name}" + (f" (fuel draw {draw})" if draw else "")
     bar = tqdm(total=n_steps, desc=desc, unit="s", disable=not progress, leave=False)
     for step in range(1, n_steps + 1):
-        burning = (t_ig <= t) & (t < t_out)
         if burning.any():
-            hrr = np.where(burning, q_burn, 0.0)
-            (flux,) = spread((np.where(bed, hrr, 0.0), np.where(bed, 0.0, hrr)), (0,))
-            unburnt = np.isinf(t_ig) & combustible
-            energy += p.dt * (np.maximum(flux, 0.0) - loss * energy)
+            (flux,) = spread(hrr(burning) if fields is None else fields, (0,))
+            gain = np.maximum(flux, 0.0)
+            gain -= loss * energy
+            gain *= p.dt
+            energy += gain
             np.maximum(energy, 0.0, out=energy)
-            new = unburnt & (energy >= e_ig)
-            t_ig[new] = t + p.dt
-            t_out[new] = t + p.dt + fuel.residence[new]
+            new = np.flatnonzero(unburnt & (energy >= e_ig))  # cells ignited in this step
+            if len(new):
+                t_ig.reshape(-1)[new] = t + p.dt
+                t_out.reshape(-1)[new] = t + p.dt + residence.take(new)
+                unburnt.reshape(-1)[new] = False
         elif t <= hold:
             bar.close()
             return None
         t = step * p.dt
+        burning = (t_ig <= t) & (t < t_out)
+        fields = None
         while next_frame < n_frames and step >= next_frame * steps_per_frame - 1e-9:
             tf = times[next_frame]
-            burning_f = (t_ig <= tf) & (tf < t_out)
+            burning_f = burning if tf == t else (t_ig <= tf) & (tf < t_out)
             if burning_f.any() or reading.max() > p.ambient_c + p.store_floor_k:
-                hrr_f = np.where(burning_f, q_burn, 0.0)
-                q_loc, q_rad = sensor((np.where(bed, hrr_f, 0.0), np.where(bed, 0.0, hrr_f)), (0, 1))
-                gas = p.ambient_c + mccaffrey_excess(np.maximum(q_loc, 0.0), p.sensor_height, p.ambient_c)
-                eq = bead_temperature(gas, np.maximum(q_rad, 0.0), p)
-                reading = eq + (reading - eq) * decay
+                fields_f = hrr(burning_f)
+                if tf == t:
+                    fields = fields_f
+                q_loc, q_rad = sensor(fields_f, (0, 1))
+                if eq is None or not sensor.unchanged:
+                    gas = p.ambient_c + mccaffrey_excess(np.maximum(q_loc, 0.0), p.sensor_height, p.ambient_c)
+                    eq = bead_temperature(gas, np.maximum(q_rad, 0.0), p)
+                reading -= eq
+                reading *= decay
+                reading += eq
                 np.minimum(reading, p.ceiling_c, out=reading)
-                codes[next_frame] = encode_excess(reading - p.ambient_c)
+                codes[next_frame] = encode_excess(reading - p.ambient_c, inplace=True)
             next_frame += 1
         bar.update(1)
     bar.close()
-    if t <= hold and not ((t_ig <= t) & (t < t_out)).any():
+    if t <= hold and not burning.any():
         return None
     return FireRun(times, codes, t_ig.astype(np.float32), t_out.astype(np.float32), fuel.load.astype(np.float32), draw)

@@ -300,6 +300,8 @@ class EdgeTemperatures:
         self._cell_ptr = _Growable(np.zeros(n_sets + 1, np.int64))  # added sensors of each cell (CSR)
         self._entry_cell = _Growable(np.zeros(0, np.int64))
         self._entry_sensor = _Growable(np.zeros(0, np.int64))
+        self._sensor_entry0 = _Growable(np.zeros(0, np.int64))  # no entry of added sensor s before this
+        self._cut_heads: tuple[np.ndarray, np.ndarray] | None = None  # (first cut run, edge) per edge with cuts
         self._cell_added_total = _Growable(np.zeros(n_sets))
         self._cell_added_count = _Growable(np.zeros(n_sets))
         self._cell_t = _Growable(np.zeros(n_sets))
@@ -321,6 +323,7 @@ class EdgeTemperatures:
         r = np.asarray(r, float).reshape(-1)
         offset = self.n_added
         self.n_added += len(r)
+        self._sensor_entry0.extend(np.full(len(r), self._entry_cell.n))  # later entries come after
         for s in range(0, len(r), _CHUNK):
             sl = slice(s, s + _CHUNK)
             cxy, cr = xy[sl], r[sl]
@@ -354,6 +357,7 @@ class EdgeTemperatures:
             self._cut_key = np.insert(ck, pc, cut)
             self._cut_cell = np.insert(self._cut_cell, pc, inherit)
             self._cut_edge = np.insert(self._cut_edge, pc, cut // span)
+            self._cut_heads = None
         nb = len(bk)
         b0 = np.searchsorted(bk, lo_key)
         b_count = np.searchsorted(bk, hi_key) - b0
@@ -411,26 +415,25 @@ class EdgeTemperatures:
         last, self._last = self._last, (vh, h, avh, ah, ambient)
         n_cells = self.n_cells
         base = self._cell_base.view()
+        # every set's sums afresh (few entries): the same sums, in the same order, as any subset's
+        n_sets = len(self._set_total)
+        set_total = np.bincount(self._set_entry, weights=vh[self._set_sensor], minlength=n_sets)
+        set_count = np.bincount(self._set_entry, weights=h[self._set_sensor], minlength=n_sets)
         if last is None or last[4] != ambient:
-            sets = np.ones(len(self._set_total), bool)
             recount = np.ones(n_cells, bool)
             retemp = recount
         else:
-            changed = (vh != last[0]) | (h != last[1])
-            sets = np.zeros(len(self._set_total), bool)
-            sensors = np.flatnonzero(changed)
-            sets[self._sensor_sets[_ranges(self._sensor_ptr[sensors], np.diff(self._sensor_ptr)[sensors])]] = True
             n_old = len(last[2])
             moved = np.flatnonzero((avh[:n_old] != last[2]) | (ah[:n_old] != last[3]))
             recount = self._cell_new.view().copy()
-            if len(moved):
+            if len(moved):  # the cells holding a moved sensor: entries from its first one on
+                start = int(self._sensor_entry0.view()[moved].min())
                 hit = np.zeros(self.n_added, bool)
                 hit[moved] = True
-                recount[self._entry_cell.view()[hit[self._entry_sensor.view()]]] = True
+                recount[self._entry_cell.view()[start:][hit[self._entry_sensor.view()[start:]]]] = True
+            sets = (set_total != self._set_total) | (set_count != self._set_count)
             retemp = recount | sets[base]
-        if sets.any():
-            self._set_total = _sums_into(self._set_total, sets, self._set_entry, self._set_sensor, vh)
-            self._set_count = _sums_into(self._set_count, sets, self._set_entry, self._set_sensor, h)
+        self._set_total, self._set_count = set_total, set_count
         if recount.any():
             cells, ptr = np.flatnonzero(recount), self._cell_ptr.view()
             entries = _ranges(ptr[cells], ptr[cells + 1] - ptr[cells])
@@ -459,10 +462,15 @@ class EdgeTemperatures:
             dirty[self._base_edge[hit[self._base_cell]]] = True
             dirty[self._cut_edge[hit[self._cut_cell]]] = True
         edges = np.flatnonzero(dirty)
-        if 8 * len(edges) > len(dirty):
-            t_edge = np.full(len(dirty), -np.inf)
-            np.maximum.at(t_edge, self._base_edge, cell_t[self._base_cell])
-            np.maximum.at(t_edge, self._cut_edge, cell_t[self._cut_cell])
+        if 8 * len(edges) > len(dirty):  # runs are sorted by edge: one reduction per array
+            t_edge = np.maximum.reduceat(cell_t[self._base_cell], self._base_ptr[:-1])
+            if len(self._cut_key):
+                if self._cut_heads is None:
+                    ce = self._cut_edge
+                    head = np.flatnonzero(np.concatenate([[True], ce[1:] != ce[:-1]]))
+                    self._cut_heads = (head, ce[head])
+                head, edge = self._cut_heads
+                t_edge[edge] = np.maximum(t_edge[edge], np.maximum.reduceat(cell_t[self._cut_cell], head))
             self.t_edge = t_edge
         elif len(edges):
             runs = _ranges(self._base_ptr[edges], self._base_ptr[edges + 1] - self._base_ptr[edges])
@@ -478,14 +486,6 @@ class EdgeTemperatures:
         """T_edge (E,) degC from fixed-sensor (value, has) and added-sensor (value, has) arrays."""
         self.update(value, has, added_value, added_has, ambient)
         return self.t_edge.copy()
-
-
-def _sums_into(out, rows, entry_row, entry_col, x) -> np.ndarray:
-    """out with out[i] = sum of x[entry_col] over the entries of row i, for the rows marked in
-    ``rows`` (in entry order, so the result does not depend on which rows are recomputed)."""
-    sel = rows[entry_row]
-    sums = np.bincount(entry_row[sel], weights=x[entry_col[sel]], minlength=len(out))
-    return np.where(rows, sums, out)
 
 
 def edge_weights(lengths, t_edge, w_dist: float, w_temp: float, floor: float = 1e-9) -> np.ndarray:

@@ -60,50 +60,50 @@ def coverage_intervals(a, b, sensor_xy, sensor_r, n_points: int, sensor_offset: 
 
 def _pair_intervals(a, b, s, r, n: int, e, k, sensor_offset: int):
     """The intervals of ``coverage_intervals`` for candidate pairs (e, k), sorted by e then k."""
-    empty = (np.zeros(0, np.int64),) * 4
     if len(e) == 0:
-        return empty
-    sx_all, sy_all = s[:, 0], s[:, 1]
-    # coordinates as separate columns; x * x + y * y is what (v ** 2).sum(axis=1) computes
-    ax, ay = a[e, 0], a[e, 1]
-    dx, dy = b[e, 0] - ax, b[e, 1] - ay
-    sx, sy, rk = sx_all[k], sy_all[k], r[k]
-    rx, ry = ax - sx, ay - sy
-    A = dx * dx + dy * dy
+        return (np.zeros(0, np.int64),) * 4
+    ends = np.concatenate([a, b - a], axis=1)  # per edge: ax, ay, dx, dy (the same values gathered per pair)
+    discs = np.concatenate([s, np.asarray(r, float).reshape(-1, 1)], axis=1)  # per sensor: x, y, r
+    g, q = ends[e], discs[k]
     # keep pairs whose disc reaches the segment (slack: the pointwise fix-up below decides)
+    ax, ay, dx, dy = g.T
+    rx, ry = ax - q[:, 0], ay - q[:, 1]
+    A = dx * dx + dy * dy
     tc = np.clip(-(rx * dx + ry * dy) / np.maximum(A, 1e-300), 0.0, 1.0)
     cx, cy = rx + tc * dx, ry + tc * dy
-    near = np.flatnonzero(cx * cx + cy * cy <= (rk + 1e-6) ** 2)
-    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A = (v[near] for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A))
+    near = np.flatnonzero(cx * cx + cy * cy <= (q[:, 2] + 1e-6) ** 2)
+    e, k, g, q = e[near], k[near], g[near], q[near]
+    ax, ay, dx, dy = g.T
+    sx, sy, rk = q.T
+    rx, ry = ax - sx, ay - sy
+    A = dx * dx + dy * dy
     B = 2 * (rx * dx + ry * dy)
     r2 = rk ** 2
     C = (rx * rx + ry * ry) - r2
     zero = A <= 1e-24
     disc = B ** 2 - 4 * A * C
     sq = np.sqrt(np.maximum(disc, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t0 = np.where(zero, 0.0, (-B - sq) / (2 * A))
-        t1 = np.where(zero, 1.0, (-B + sq) / (2 * A))
-    t0 = np.where(disc < 0, 2.0, t0)  # no intersection: empty after the fix-up below
-    t1 = np.where(disc < 0, -1.0, t1)
+    some = ~zero
+    t0 = np.divide(-B - sq, 2 * A, out=np.zeros(len(A)), where=some)
+    t1 = np.divide(-B + sq, 2 * A, out=np.ones(len(A)), where=some)
+    t0[disc < 0] = 2.0  # no intersection: empty after the fix-up below
+    t1[disc < 0] = -1.0
     first = np.clip(np.ceil(t0 * (n - 1)), 0, n - 1).astype(np.int64)
     last = np.clip(np.floor(t1 * (n - 1)), 0, n - 1).astype(np.int64)
-
-    def covered(i):  # point i = a + (i / (n - 1)) (b - a), as ``edge_points`` places it
-        t = i / (n - 1)
-        px, py = ax + t * dx, ay + t * dy
-        return (px - sx) ** 2 + (py - sy) ** 2 <= r2
-
+    # the pointwise rule at first - 1 .. first + 1 and last - 1 .. last + 1, point i at
+    # a + (i / (n - 1)) (b - a) as ``edge_points`` places it (rows outside 0 .. n - 1 go unused)
+    i = np.stack([first - 1, first, first + 1, last - 1, last, last + 1])
+    t = i / (n - 1)
+    px, py = ax + t * dx, ay + t * dy
+    cov = (px - sx) ** 2 + (py - sy) ** 2 <= r2
     # make the closed-form ends agree with the pointwise rule (rounding moves them by at most one)
-    c_first, c_last = covered(first), covered(last)
-    grow_first = (first > 0) & covered(np.maximum(first - 1, 0))
-    grow_last = (last < n - 1) & covered(np.minimum(last + 1, n - 1))
-    first = np.where(grow_first, first - 1, np.where(c_first, first, first + 1))
-    last = np.where(grow_last, last + 1, np.where(c_last, last, last - 1))
-    keep = np.flatnonzero(first <= last)
-    e, k, first, last, ax, ay, dx, dy, sx, sy, r2 = (
-        v[keep] for v in (e, k, first, last, ax, ay, dx, dy, sx, sy, r2))
-    keep = covered(first) & covered(last)
+    grow_first = (first > 0) & cov[0]
+    grow_last = (last < n - 1) & cov[5]
+    first_ok = grow_first | cov[1] | cov[2]  # the rule holds at the end chosen below
+    last_ok = grow_last | cov[4] | cov[3]
+    first = np.where(grow_first, first - 1, np.where(cov[1], first, first + 1))
+    last = np.where(grow_last, last + 1, np.where(cov[4], last, last - 1))
+    keep = np.flatnonzero((first <= last) & first_ok & last_ok)
     return e[keep], k[keep] + sensor_offset, first[keep], last[keep]
 
 

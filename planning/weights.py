@@ -60,51 +60,45 @@ def coverage_intervals(a, b, sensor_xy, sensor_r, n_points: int, sensor_offset: 
 
 def _pair_intervals(a, b, s, r, n: int, e, k, sensor_offset: int):
     """The intervals of ``coverage_intervals`` for candidate pairs (e, k), sorted by e then k."""
+    empty = (np.zeros(0, np.int64),) * 4
     if len(e) == 0:
-        return (np.zeros(0, np.int64),) * 4
-    ends = np.concatenate([a, b - a], axis=1)  # per edge: ax, ay, dx, dy (the same values gathered per pair)
-    discs = np.concatenate([s, np.asarray(r, float).reshape(-1, 1)], axis=1)  # per sensor: x, y, r
-    g, q = ends[e], discs[k]
-    # keep pairs whose disc reaches the segment (slack: the pointwise fix-up below decides)
-    ax, ay, dx, dy = g.T
-    rx, ry = ax - q[:, 0], ay - q[:, 1]
-    A = dx * dx + dy * dy
-    tc = np.clip(-(rx * dx + ry * dy) / np.maximum(A, 1e-300), 0.0, 1.0)
-    cx, cy = rx + tc * dx, ry + tc * dy
-    near = np.flatnonzero(cx * cx + cy * cy <= (q[:, 2] + 1e-6) ** 2)
-    e, k, g, q = e[near], k[near], g[near], q[near]
-    ax, ay, dx, dy = g.T
-    sx, sy, rk = q.T
+        return empty
+    # coordinates as separate columns; x * x + y * y is what (v ** 2).sum(axis=1) computes
+    ax, ay = a[:, 0].take(e), a[:, 1].take(e)
+    dx, dy = b[:, 0].take(e) - ax, b[:, 1].take(e) - ay
+    sx, sy, rk = s[:, 0].take(k), s[:, 1].take(k), r.take(k)
     rx, ry = ax - sx, ay - sy
     A = dx * dx + dy * dy
+    # keep pairs whose disc reaches the segment (slack: the pointwise fix-up below decides)
+    tc = np.clip(-(rx * dx + ry * dy) / np.maximum(A, 1e-300), 0.0, 1.0)
+    cx, cy = rx + tc * dx, ry + tc * dy
+    near = np.flatnonzero(cx * cx + cy * cy <= (rk + 1e-6) ** 2)
+    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A = (v.take(near) for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A))
     B = 2 * (rx * dx + ry * dy)
     r2 = rk ** 2
     C = (rx * rx + ry * ry) - r2
     zero = A <= 1e-24
     disc = B ** 2 - 4 * A * C
     sq = np.sqrt(np.maximum(disc, 0.0))
-    some = ~zero
-    t0 = np.divide(-B - sq, 2 * A, out=np.zeros(len(A)), where=some)
-    t1 = np.divide(-B + sq, 2 * A, out=np.ones(len(A)), where=some)
-    t0[disc < 0] = 2.0  # no intersection: empty after the fix-up below
-    t1[disc < 0] = -1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t0 = np.where(zero, 0.0, (-B - sq) / (2 * A))
+        t1 = np.where(zero, 1.0, (-B + sq) / (2 * A))
+    t0 = np.where(disc < 0, 2.0, t0)  # no intersection: empty after the fix-up below
+    t1 = np.where(disc < 0, -1.0, t1)
     first = np.clip(np.ceil(t0 * (n - 1)), 0, n - 1).astype(np.int64)
     last = np.clip(np.floor(t1 * (n - 1)), 0, n - 1).astype(np.int64)
-    # the pointwise rule at first - 1 .. first + 1 and last - 1 .. last + 1, point i at
+    # the pointwise rule at first - 1 .. first + 1 and last - 1 .. last + 1 in one go, point i at
     # a + (i / (n - 1)) (b - a) as ``edge_points`` places it (rows outside 0 .. n - 1 go unused)
-    i = np.stack([first - 1, first, first + 1, last - 1, last, last + 1])
-    t = i / (n - 1)
-    px, py = ax + t * dx, ay + t * dy
-    cov = (px - sx) ** 2 + (py - sy) ** 2 <= r2
+    t = np.stack([first - 1, first, first + 1, last - 1, last, last + 1]) / (n - 1)
+    cov = (ax + t * dx - sx) ** 2 + (ay + t * dy - sy) ** 2 <= r2
     # make the closed-form ends agree with the pointwise rule (rounding moves them by at most one)
     grow_first = (first > 0) & cov[0]
     grow_last = (last < n - 1) & cov[5]
-    first_ok = grow_first | cov[1] | cov[2]  # the rule holds at the end chosen below
-    last_ok = grow_last | cov[4] | cov[3]
+    ok = (grow_first | cov[1] | cov[2]) & (grow_last | cov[4] | cov[3])  # the rule holds at both new ends
     first = np.where(grow_first, first - 1, np.where(cov[1], first, first + 1))
     last = np.where(grow_last, last + 1, np.where(cov[4], last, last - 1))
-    keep = np.flatnonzero((first <= last) & first_ok & last_ok)
-    return e[keep], k[keep] + sensor_offset, first[keep], last[keep]
+    keep = np.flatnonzero(ok & (first <= last))
+    return e.take(keep), k.take(keep) + sensor_offset, first.take(keep), last.take(keep)
 
 
 @dataclass
@@ -302,6 +296,7 @@ class EdgeTemperatures:
         self._entry_sensor = _Growable(np.zeros(0, np.int64))
         self._sensor_entry0 = _Growable(np.zeros(0, np.int64))  # no entry of added sensor s before this
         self._cut_heads: tuple[np.ndarray, np.ndarray] | None = None  # (first cut run, edge) per edge with cuts
+        self._set_matrix: sp.csr_matrix | None = None  # (sets x fixed sensors), for ``series``
         self._cell_added_total = _Growable(np.zeros(n_sets))
         self._cell_added_count = _Growable(np.zeros(n_sets))
         self._cell_t = _Growable(np.zeros(n_sets))
@@ -486,6 +481,40 @@ class EdgeTemperatures:
         """T_edge (E,) degC from fixed-sensor (value, has) and added-sensor (value, has) arrays."""
         self.update(value, has, added_value, added_has, ambient)
         return self.t_edge.copy()
+
+    def series(self, value, has, added_value, added_has, ambient: float) -> np.ndarray:
+        """(B, E) T_edge (degC) for B sets of readings at once: fixed-sensor value and has (F, B),
+        added-sensor value and has (A, B). Row b is what ``update`` with column b would give, bit
+        for bit (the same sums in the same order, as sparse products); the state ``update``
+        keeps is left as it is."""
+        h = np.asarray(has, float)
+        vh = np.asarray(value, float) * h
+        ah = np.asarray(added_has, float)
+        avh = np.asarray(added_value, float) * ah
+        if h.ndim != 2 or ah.ndim != 2 or len(h) != self.n_fixed or len(ah) != self.n_added or h.shape[1] != ah.shape[1]:
+            raise ValueError(f"expected ({self.n_fixed}, B) fixed and ({self.n_added}, B) added sensor values, "
+                             f"got {h.shape} and {ah.shape}")
+        n_edges = len(self.a)
+        if n_edges == 0:
+            return np.zeros((h.shape[1], 0))
+        if self._set_matrix is None:
+            self._set_matrix = sp.csr_matrix((np.ones(len(self._set_sensor)), self._set_sensor,
+                                              np.searchsorted(self._set_entry, np.arange(len(self._set_total) + 1))),
+                                             shape=(len(self._set_total), self.n_fixed))
+        ms = self._set_matrix
+        cells = sp.csr_matrix((np.ones(self._entry_sensor.n), self._entry_sensor.view(), self._cell_ptr.view()),
+                              shape=(self.n_cells, self.n_added))
+        base = self._cell_base.view()
+        total = (ms @ vh)[base] + cells @ avh  # as update: the fixed set's sum, plus the added sensors' sum
+        count = (ms @ h)[base] + cells @ ah
+        cell_t = np.full(total.shape, float(ambient))
+        np.divide(total, count, out=cell_t, where=count > 0)
+        t_edge = np.maximum.reduceat(cell_t[self._base_cell], self._base_ptr[:-1], axis=0)
+        if len(self._cut_key):
+            ce = self._cut_edge
+            head = np.flatnonzero(np.concatenate([[True], ce[1:] != ce[:-1]]))
+            t_edge[ce[head]] = np.maximum(t_edge[ce[head]], np.maximum.reduceat(cell_t[self._cut_cell], head, axis=0))
+        return t_edge.T.copy()
 
 
 def edge_weights(lengths, t_edge, w_dist: float, w_temp: float, floor: float = 1e-9) -> np.ndarray:

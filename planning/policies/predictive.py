@@ -218,14 +218,7 @@ class PredictivePlanner:
         if len(mem) > fut.n_added:
             fut.add_sensors(mem.sites[fut.n_added:], np.full(len(mem) - fut.n_added, c.onboard_radius))
         m = len(self.motes)
-        out = np.empty((v.shape[1], len(self.edges)))
-        for b in range(v.shape[1]):
-            if b and np.array_equal(v[:, b], v[:, b - 1]) and np.array_equal(h[:, b], h[:, b - 1]):
-                out[b] = out[b - 1]
-                continue
-            fut.update(v[:m, b], h[:m, b], v[m:, b], h[m:, b], c.ambient)
-            out[b] = fut.t_edge
-        return out
+        return fut.series(v[:m], h[:m], v[m:], h[m:], c.ambient)  # every phase in one go
 
     def _segment_series(self, a, b, n_points: int, v, h, discs) -> np.ndarray:
         """(P + 1, C) estimated T (degC) of the segments a[i] -> b[i] ((C, 2) m, ``n_points`` points)

@@ -504,17 +504,19 @@ class EdgeTemperatures:
         ms = self._set_matrix
         cells = sp.csr_matrix((np.ones(self._entry_sensor.n), self._entry_sensor.view(), self._cell_ptr.view()),
                               shape=(self.n_cells, self.n_added))
-        base = self._cell_base.view()
-        total = (ms @ vh)[base] + cells @ avh  # as update: the fixed set's sum, plus the added sensors' sum
-        count = (ms @ h)[base] + cells @ ah
+        n_b = h.shape[1]
+        # as update: the fixed set's sums plus the added sensors' (values and counts side by side)
+        sums = (ms @ np.concatenate([vh, h], axis=1))[self._cell_base.view()] + cells @ np.concatenate([avh, ah], axis=1)
+        total, count = sums[:, :n_b], sums[:, n_b:]
         cell_t = np.full(total.shape, float(ambient))
         np.divide(total, count, out=cell_t, where=count > 0)
-        t_edge = np.maximum.reduceat(cell_t[self._base_cell], self._base_ptr[:-1], axis=0)
+        cell_t = np.ascontiguousarray(cell_t.T)  # (B, cells): runs reduce along rows
+        t_edge = np.maximum.reduceat(cell_t[:, self._base_cell], self._base_ptr[:-1], axis=1)
         if len(self._cut_key):
             ce = self._cut_edge
             head = np.flatnonzero(np.concatenate([[True], ce[1:] != ce[:-1]]))
-            t_edge[ce[head]] = np.maximum(t_edge[ce[head]], np.maximum.reduceat(cell_t[self._cut_cell], head, axis=0))
-        return t_edge.T.copy()
+            t_edge[:, ce[head]] = np.maximum(t_edge[:, ce[head]], np.maximum.reduceat(cell_t[:, self._cut_cell], head, axis=1))
+        return t_edge
 
 
 def edge_weights(lengths, t_edge, w_dist: float, w_temp: float, floor: float = 1e-9) -> np.ndarray:

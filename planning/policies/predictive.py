@@ -103,6 +103,17 @@ def _phase_bounds(phase: float, dt: float, n_steps: int) -> np.ndarray:
     return np.asarray(bounds, np.int64)
 
 
+def _series_layout(n_segments: int, n_points: int, intervals):
+    """What ``PredictivePlanner._segment_series`` needs of ``coverage_intervals`` output: (runs,
+    the runs holding pairs, the first pair of each of them, each pair's sensor, sorted by run,
+    and each segment's first run)."""
+    rows, cols, starts, run_keys = _run_layout(n_segments, n_points, intervals)
+    order = np.argsort(rows, kind="stable")
+    r = rows[order]
+    head = np.flatnonzero(np.concatenate([[True], r[1:] != r[:-1]])) if len(r) else np.zeros(0, np.int64)
+    return len(run_keys), r[head], head, cols[order], starts
+
+
 class PredictivePlanner:
     """The predictive policy behind the planner interface (``update_motes``, ``add_onboard``,
     ``plan``); see the module docstring. ``paper`` (the paper's planner) holds the roadmap, the
@@ -152,6 +163,7 @@ class PredictivePlanner:
         self.last_prediction: tuple[np.ndarray, np.ndarray] | None = None  # (arrival, burn-out) s per mote
         self.late_s = p.burn_s  # s past the horizon of the late field (the burn duration)
         self.refuge = Refuge(self.paper, p)
+        self._node_cover = None  # (sensors, intervals, layout) of the nodes, see ``_node_layout``
 
     # ------------------------------------------------------------- readings
     def update_motes(self, temps, missing, times=None, heard=None) -> None:
@@ -220,24 +232,45 @@ class PredictivePlanner:
         m = len(self.motes)
         return fut.series(v[:m], h[:m], v[m:], h[m:], c.ambient)  # every phase in one go
 
-    def _segment_series(self, a, b, n_points: int, v, h, discs) -> np.ndarray:
+    def _segment_series(self, a, b, n_points: int, v, h, discs, layout=None) -> np.ndarray:
         """(P + 1, C) estimated T (degC) of the segments a[i] -> b[i] ((C, 2) m, ``n_points`` points)
         in each phase, for predicted sensor values (S, P + 1) of the sensor ``discs`` (xy (S, 2),
-        r (S,) m): the rule ``EdgeCoverage`` applies."""
-        rows, cols, starts, run_keys = _run_layout(len(a), n_points, coverage_intervals(a, b, *discs, n_points))
-        n_runs = len(run_keys)
+        r (S,) m): the rule ``EdgeCoverage`` applies. ``layout``: ``_series_layout`` of these
+        segments and discs, if known."""
+        if layout is None:
+            layout = _series_layout(len(a), n_points, coverage_intervals(a, b, *discs, n_points))
+        n_runs, r_head, head, k, starts = layout
         total = np.zeros((v.shape[1], n_runs))
         count = np.zeros((v.shape[1], n_runs))
-        if len(rows):  # sums per run: pairs sorted by run, one reduceat per array
-            order = np.argsort(rows, kind="stable")
-            r = rows[order]
-            head = np.flatnonzero(np.concatenate([[True], r[1:] != r[:-1]]))
-            k = cols[order]
-            total[:, r[head]] = np.add.reduceat(np.where(h, v, 0.0).T[:, k], head, axis=1)
-            count[:, r[head]] = np.add.reduceat(h.T[:, k].astype(float), head, axis=1)
+        if len(k):  # sums per run: pairs sorted by run, one reduceat per array
+            total[:, r_head] = np.add.reduceat(np.where(h, v, 0.0).T[:, k], head, axis=1)
+            count[:, r_head] = np.add.reduceat(h.T[:, k].astype(float), head, axis=1)
         mean = np.full(total.shape, float(self.config.ambient))
         np.divide(total, count, out=mean, where=count > 0)
         return np.maximum.reduceat(mean, starts, axis=1)
+
+    def _node_layout(self, discs):
+        """``_series_layout`` of the graph's nodes (as one-point segments) and the sensor
+        ``discs``; sensors are only ever appended, so only the new ones are intersected."""
+        xy, r = discs
+        nodes = self.paper.graph.nodes
+        cached = self._node_cover
+        s0 = 0 if cached is None else cached[0]
+        if cached is not None and s0 == len(r):
+            return cached[2]
+        new = coverage_intervals(nodes, nodes, xy[s0:], r[s0:], 2, sensor_offset=s0)
+        if cached is not None and len(new[0]) == 0:
+            self._node_cover = (len(r), cached[1], cached[2])
+            return cached[2]
+        if cached is None:
+            iv = new
+        else:  # by node, then sensor: the old pairs' sensors come first
+            iv = tuple(np.concatenate([x, y]) for x, y in zip(cached[1], new))
+            order = np.argsort(iv[0], kind="stable")
+            iv = tuple(x[order] for x in iv)
+        layout = _series_layout(len(nodes), 2, iv)
+        self._node_cover = (len(r), iv, layout)
+        return layout
 
     # ------------------------------------------------------------- planning
     def plan(self, from_xy, t: float | None = None) -> PlanResult:
@@ -262,7 +295,7 @@ class PredictivePlanner:
         v, h = self.predicted_values(t)
         series = self._edge_series(v, h)  # (P + 1, E)
         discs = pl.sensors()[:2]
-        node_t = self._segment_series(nodes, nodes, 2, v, h, discs)  # (P + 1, N)
+        node_t = self._segment_series(nodes, nodes, 2, v, h, discs, self._node_layout(discs))  # (P + 1, N)
         ph = self._phase_of
         wait_ok = np.maximum(node_t[ph[:K]], node_t[ph[1:K + 1]]) < p.safe_below  # (K, N): wait over step k
         tw = self._windows(series)  # (K, E)
@@ -285,7 +318,8 @@ class PredictivePlanner:
             best[has_out] = np.minimum(best[has_out], np.minimum.reduceat(move[k], self._ptr))
             best[pl.goal_index] = 0.0
             V[k] = best
-        start = self._start(xy, radius, v, h, V, discs)
+        here = self._segment_series(xy[None], xy[None], 2, v, h, discs)[:, 0]  # (P + 2,) at the position
+        start = self._start(xy, radius, v, h, V, discs, here)
         if start is None:
             return pl.plan(xy, t)
         j, k0, k1, cost, peak = start
@@ -342,15 +376,15 @@ class PredictivePlanner:
         depart = np.array([w[1] for w in waypoints], float)
         idx = np.array([w[2] for w in waypoints], np.int64)
         best = PlanResult(True, path, float(cost), float(peak), "ok", idx, depart)
-        return self.refuge.decide(best, xy, t, lambda: self._refuge(xy, radius, t, series, node_t, v, h, discs),
+        return self.refuge.decide(best, xy, t, lambda: self._refuge(xy, radius, t, series, node_t, v, h, discs, here),
                                   hot=near >= p.threshold)
 
-    def _refuge(self, xy, radius, t, series, node_t, v, h, discs):
+    def _refuge(self, xy, radius, t, series, node_t, v, h, discs, here_t):
         """The refuge by prediction: of the nodes reachable now on edges predicted below the
         threshold over the first two phases (from a hot position, the start edge may be hot),
         the one predicted to stay below ``threshold - margin`` the longest that the robot reaches
         in time, the nearest of those; the position itself if it stays safe as long. Returns
-        what ``Refuge.nearest`` does, or None."""
+        what ``Refuge.nearest`` does, or None. here_t: (P + 2,) estimated T (degC) at the position."""
         pl, c, p = self.paper, self.config, self.policy
         nodes = pl.graph.nodes
         n = len(nodes)
@@ -358,7 +392,6 @@ class PredictivePlanner:
         def safe_until(temps):  # (P + 2, X) -> (X,) fire time the estimate first reaches the margin
             bad = temps >= p.safe_below
             return np.where(bad.any(axis=0), starts[np.argmax(bad, axis=0)], np.inf)
-        here_t = self._segment_series(xy[None], xy[None], 2, v, h, discs)[:, 0]
         here = float(safe_until(here_t[:, None])[0])
         until = safe_until(node_t)
         until[pl.goal_index] = -np.inf  # the goal is reached on a route, not waited at
@@ -426,7 +459,7 @@ class PredictivePlanner:
             out[:, changing] = range_max(series[:, changing], np.broadcast_to(first, last.shape), last)
         return out
 
-    def _start(self, xy, radius, v, h, V, discs):
+    def _start(self, xy, radius, v, h, V, discs, here):
         """Best start: (node j, steps k0 to wait at the position, arrival step at j, cost, peak
         degC), or None when no candidate start edge is free. Candidates follow the roadmap's rule;
         as in the paper's planner, many are bounded first (w_dist d + w_temp T_min + the least
@@ -453,7 +486,6 @@ class PredictivePlanner:
         best = np.full(len(cand), _INF)
         k0 = np.zeros(len(cand), np.int64)
         tw_of: dict[int, np.ndarray] = {}
-        here = self._segment_series(xy[None], xy[None], 2, v, h, discs)[:, 0]  # (P+1,)
 
         def estimate(q):
             q = q[~done[q]]

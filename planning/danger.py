@@ -57,21 +57,28 @@ class OnboardMemory:
             return np.zeros(0, np.int64)
         ij = np.rint((pos - self.origin) / self.spacing).astype(np.int64)
         if np.abs(ij).max() < _HALF:  # one integer per site, ordered as the (i, j) rows are
-            flat, inverse = np.unique((ij[:, 0] + _HALF) * (2 * _HALF) + ij[:, 1] + _HALF, return_inverse=True)
+            code = (ij[:, 0] + _HALF) * (2 * _HALF) + ij[:, 1] + _HALF
+            order = np.argsort(code, kind="stable")  # np.unique's sorted values and inverse, for few readings
+            sc = code[order]
+            head = np.concatenate([[True], sc[1:] != sc[:-1]])
+            flat = sc[head]
+            inverse = np.empty(len(code), np.int64)
+            inverse[order] = np.cumsum(head) - 1
             keys = np.column_stack([flat // (2 * _HALF) - _HALF, flat % (2 * _HALF) - _HALF])
         else:
             keys, inverse = np.unique(ij, axis=0, return_inverse=True)
         inverse = inverse.reshape(-1)
         means = np.bincount(inverse, weights=val) / np.bincount(inverse)
-        idx = np.empty(len(keys), np.int64)
         n0 = len(self.temps)
-        for q, key in enumerate(map(tuple, keys.tolist())):
+        found, n_new = [], 0
+        for key in map(tuple, keys.tolist()):
             i = self._index.get(key)
             if i is None:
-                i = self._index[key] = n0 + int((idx[:q] >= n0).sum())
-            idx[q] = i
+                i = self._index[key] = n0 + n_new
+                n_new += 1
+            found.append(i)
+        idx = np.array(found, np.int64)
         new = idx >= n0
-        n_new = int(new.sum())
         if n_new:
             order = np.argsort(idx[new])
             self.sites = np.vstack([self.sites, (self.origin + keys[new][order] * self.spacing)])

@@ -299,9 +299,11 @@ class TemperaturePlanner:
 
     def _near_pairs(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(point, sensor) index pairs holding every sensor that covers a point (sensor ids as in
-        ``sensors``), from k-d trees over the motes and the remembered sites (slack 1e-9 m)."""
+        ``sensors``), from k-d trees over the motes and the remembered sites (slack 1e-9 m); the
+        sites remembered since the site tree was built are tested directly, until they are many."""
         c = self.config
-        if self._site_tree is None or self._site_tree.n != len(self.memory):
+        n_sites = len(self.memory)
+        if self._site_tree is None or n_sites - self._site_tree.n > max(64, self._site_tree.n // 4):
             self._site_tree = cKDTree(self.memory.sites)
         at = cKDTree(points)
         ii, kk = [], []
@@ -310,6 +312,14 @@ class TemperaturePlanner:
             if tree.n:
                 found = at.sparse_distance_matrix(tree, radius * (1 + 1e-9) + 1e-9, output_type="ndarray")
                 ii.append(found["i"]), kk.append(found["j"] + offset)
+        n_tree = self._site_tree.n
+        if n_sites > n_tree:  # the newest sites, against every point
+            tail = self.memory.sites[n_tree:]
+            reach = c.onboard_radius * (1 + 1e-9) + 1e-9
+            pts = np.asarray(points, float).reshape(-1, 2)
+            d2 = (pts[:, 0, None] - tail[None, :, 0]) ** 2 + (pts[:, 1, None] - tail[None, :, 1]) ** 2
+            i, j = np.nonzero(d2 <= reach * reach)
+            ii.append(i), kk.append(j + len(self.motes) + n_tree)
         return np.concatenate(ii or [np.zeros(0, np.int64)]), np.concatenate(kk or [np.zeros(0, np.int64)])
 
     def _start_bounds(self, p, ends, sensors) -> np.ndarray:

@@ -34,6 +34,9 @@ from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights,
 
 #: up to this many candidate start edges are estimated in one go, without bounds first
 _FEW_CANDIDATES = 16
+#: of more candidates, this many with the least bounds are estimated first (one call's overhead
+#: dominates: estimating a few more seldom leaves a second call to make)
+_FIRST_ESTIMATES = 12
 
 __all__ = ["PlannerConfig", "PlanResult", "TemperaturePlanner"]
 
@@ -233,8 +236,8 @@ class TemperaturePlanner:
     def _enter(self, p, radius):
         """The start's best roadmap node: (node, weight (-), T (degC) of the start edge), or why
         there is none. Candidates follow the roadmap's rule (``Roadmap.connections``). Many
-        candidates are bounded first (``_start_bounds``): after the four most promising are
-        estimated, only those whose bound does not exceed the best free total are, so the
+        candidates are bounded first (``_start_bounds``): after the ``_FIRST_ESTIMATES`` most promising
+        are estimated, only those whose bound does not exceed the best free total are, so the
         answer is the one estimating them all would give. Edges are swept for collisions only
         in order of total cost, up to the first free one."""
         c = self.config
@@ -263,7 +266,7 @@ class TemperaturePlanner:
         else:  # bound every candidate, estimate the most promising, then all that can still win
             bound = edge_weights(d[reach], self._start_bounds(p, nodes[reach], sensors), c.w_dist, c.w_temp)
             bound += cost_to[reach]
-            estimate(np.argsort(bound, kind="stable")[:8])
+            estimate(np.argsort(bound, kind="stable")[:_FIRST_ESTIMATES])
             best = self._first_free(p, reach, total, done, radius)
             limit = total[best] if best is not None else np.inf
             estimate(np.flatnonzero(~done & (bound <= limit)))

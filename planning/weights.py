@@ -244,6 +244,8 @@ def _distinct_rows(m: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 #: sensors added in one step of ``EdgeTemperatures.add_sensors`` (bits of a uint64 mask)
 _CHUNK = 62
+#: from this many runs per edge on, ``np.maximum.reduceat`` beats ``np.maximum.at`` (measured)
+_REDUCEAT_RUNS = 10
 
 
 class EdgeTemperatures:
@@ -295,7 +297,6 @@ class EdgeTemperatures:
         self._entry_cell = _Growable(np.zeros(0, np.int64))
         self._entry_sensor = _Growable(np.zeros(0, np.int64))
         self._sensor_entry0 = _Growable(np.zeros(0, np.int64))  # no entry of added sensor s before this
-        self._cut_heads: tuple[np.ndarray, np.ndarray] | None = None  # (first cut run, edge) per edge with cuts
         self._set_matrix: sp.csr_matrix | None = None  # (sets x fixed sensors), for ``series``
         self._cell_added_total = _Growable(np.zeros(n_sets))
         self._cell_added_count = _Growable(np.zeros(n_sets))
@@ -352,7 +353,6 @@ class EdgeTemperatures:
             self._cut_key = np.insert(ck, pc, cut)
             self._cut_cell = np.insert(self._cut_cell, pc, inherit)
             self._cut_edge = np.insert(self._cut_edge, pc, cut // span)
-            self._cut_heads = None
         nb = len(bk)
         b0 = np.searchsorted(bk, lo_key)
         b_count = np.searchsorted(bk, hi_key) - b0
@@ -457,15 +457,14 @@ class EdgeTemperatures:
             dirty[self._base_edge[hit[self._base_cell]]] = True
             dirty[self._cut_edge[hit[self._cut_cell]]] = True
         edges = np.flatnonzero(dirty)
-        if 8 * len(edges) > len(dirty):  # runs are sorted by edge: one reduction per array
-            t_edge = np.maximum.reduceat(cell_t[self._base_cell], self._base_ptr[:-1])
-            if len(self._cut_key):
-                if self._cut_heads is None:
-                    ce = self._cut_edge
-                    head = np.flatnonzero(np.concatenate([[True], ce[1:] != ce[:-1]]))
-                    self._cut_heads = (head, ce[head])
-                head, edge = self._cut_heads
-                t_edge[edge] = np.maximum(t_edge[edge], np.maximum.reduceat(cell_t[self._cut_cell], head))
+        if 8 * len(edges) > len(dirty):
+            base_t = cell_t[self._base_cell]
+            if len(base_t) >= _REDUCEAT_RUNS * len(dirty):  # many runs per edge: one reduction per edge
+                t_edge = np.maximum.reduceat(base_t, self._base_ptr[:-1])
+            else:  # few: ufunc.at is cheaper than reduceat's cost per segment
+                t_edge = np.full(len(dirty), -np.inf)
+                np.maximum.at(t_edge, self._base_edge, base_t)
+            np.maximum.at(t_edge, self._cut_edge, cell_t[self._cut_cell])
             self.t_edge = t_edge
         elif len(edges):
             runs = _ranges(self._base_ptr[edges], self._base_ptr[edges + 1] - self._base_ptr[edges])

@@ -24,9 +24,6 @@ from __future__ import annotations
 
 import numpy as np
 
-#: lattice indices below this (in absolute value) are packed into one integer per site
-_HALF = 1 << 30
-
 
 class OnboardMemory:
     """Latest ring reading per lattice site. Units: m, degC, s."""
@@ -56,37 +53,36 @@ class OnboardMemory:
         if len(pos) == 0:
             return np.zeros(0, np.int64)
         ij = np.rint((pos - self.origin) / self.spacing).astype(np.int64)
-        if np.abs(ij).max() < _HALF:  # one integer per site, ordered as the (i, j) rows are
-            code = (ij[:, 0] + _HALF) * (2 * _HALF) + ij[:, 1] + _HALF
-            order = np.argsort(code, kind="stable")  # np.unique's sorted values and inverse, for few readings
-            sc = code[order]
-            head = np.concatenate([[True], sc[1:] != sc[:-1]])
-            flat = sc[head]
-            inverse = np.empty(len(code), np.int64)
-            inverse[order] = np.cumsum(head) - 1
-            keys = np.column_stack([flat // (2 * _HALF) - _HALF, flat % (2 * _HALF) - _HALF])
-        else:
-            keys, inverse = np.unique(ij, axis=0, return_inverse=True)
-        inverse = inverse.reshape(-1)
-        means = np.bincount(inverse, weights=val) / np.bincount(inverse)
+        # the readings per site, sites in (i, j) order (each site's readings summed in reading
+        # order, as np.bincount sums them)
+        sums: dict[tuple[int, int], list[float]] = {}
+        for key, v in zip(map(tuple, ij.tolist()), val.tolist()):
+            acc = sums.get(key)
+            if acc is None:
+                sums[key] = [0.0 + v, 1.0]
+            else:
+                acc[0] += v
+                acc[1] += 1.0
+        keys = sorted(sums)
         n0 = len(self.temps)
-        found, n_new = [], 0
-        for key in map(tuple, keys.tolist()):
+        idx, fresh = [], []
+        for key in keys:
             i = self._index.get(key)
             if i is None:
-                i = self._index[key] = n0 + n_new
-                n_new += 1
-            found.append(i)
-        idx = np.array(found, np.int64)
-        new = idx >= n0
+                i = self._index[key] = n0 + len(fresh)
+                fresh.append(key)
+            idx.append(i)
+        n_new = len(fresh)
         if n_new:
-            order = np.argsort(idx[new])
-            self.sites = np.vstack([self.sites, (self.origin + keys[new][order] * self.spacing)])
+            self.sites = np.vstack([self.sites, self.origin + np.array(fresh, np.int64).reshape(-1, 2) * self.spacing])
             self.temps = np.concatenate([self.temps, np.full(n_new, np.nan)])
             self.times = np.concatenate([self.times, np.full(n_new, -np.inf)])
-        later = self.times[idx] <= t
-        self.temps[idx[later]] = means[later]
-        self.times[idx[later]] = t
+        times, temps = self.times, self.temps
+        for key, i in zip(keys, idx):
+            if times[i] <= t:
+                total, count = sums[key]
+                temps[i] = total / count
+                times[i] = t
         return np.arange(n0, n0 + n_new)
 
 

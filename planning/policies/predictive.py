@@ -103,6 +103,11 @@ def _phase_bounds(phase: float, dt: float, n_steps: int) -> np.ndarray:
     return np.asarray(bounds, np.int64)
 
 
+#: up to this many start candidates are all estimated in one call (most within ``max_edge`` are
+#: estimated anyway, as the bound is loose)
+_ESTIMATE_ALL = 32
+
+
 def _series_layout(n_segments: int, n_points: int, intervals):
     """What ``PredictivePlanner._segment_series`` needs of ``coverage_intervals`` output: (runs,
     the runs holding pairs, the first pair of each of them, each pair's sensor, sorted by run,
@@ -312,12 +317,16 @@ class PredictivePlanner:
         flat = V.reshape(-1)
         has_out = self._has_out
         wait_k = np.where(wait_ok, wait_w, _INF)  # (K, N)
+        every = bool(has_out.all())
         for k in range(K - 1, -1, -1):
             move[k] += flat.take(self._arrive_flat[k])  # ... plus the cost-to-go where each arrives
-            best = wait_k[k] + V[k + 1]
-            best[has_out] = np.minimum(best[has_out], np.minimum.reduceat(move[k], self._ptr))
-            best[pl.goal_index] = 0.0
-            V[k] = best
+            if every:  # every node has an edge out: no masks
+                np.minimum(np.add(wait_k[k], V[k + 1]), np.minimum.reduceat(move[k], self._ptr), out=V[k])
+            else:
+                best = wait_k[k] + V[k + 1]
+                best[has_out] = np.minimum(best[has_out], np.minimum.reduceat(move[k], self._ptr))
+                V[k] = best
+            V[k, pl.goal_index] = 0.0
         here = self._segment_series(xy[None], xy[None], 2, v, h, discs)[:, 0]  # (P + 2,) at the position
         start = self._start(xy, radius, v, h, V, discs, here)
         if start is None:
@@ -507,10 +516,13 @@ class PredictivePlanner:
                     return qi
             return None
 
-        estimate(order[:8])
-        q = first_free()
-        limit = best[q] if q is not None else _INF
-        estimate(np.flatnonzero(~done & (bound <= limit)))
+        if len(cand) <= _ESTIMATE_ALL:  # one call for all: the same answer, less overhead
+            estimate(order)
+        else:
+            estimate(order[:8])
+            q = first_free()
+            limit = best[q] if q is not None else _INF
+            estimate(np.flatnonzero(~done & (bound <= limit)))
         q = first_free()
         if q is None:
             return None

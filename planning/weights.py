@@ -348,16 +348,23 @@ class EdgeTemperatures:
         else:
             fresh = bk[pb] != cut
             inherit = self._base_cell[pb]
-        if fresh.any():  # a cut inside a run starts a new run in the same cell
-            cut, pc, inherit = cut[fresh], pc[fresh], inherit[fresh]
-            self._cut_key = np.insert(ck, pc, cut)
-            self._cut_cell = np.insert(self._cut_cell, pc, inherit)
-            self._cut_edge = np.insert(self._cut_edge, pc, cut // span)
+        if fresh.any():  # a cut inside a run starts a new run in the same cell (np.insert, for
+            cut, pc, inherit = cut[fresh], pc[fresh], inherit[fresh]  # three arrays at once)
+            at = pc + np.arange(len(pc))  # pc is sorted: where the new runs land
+            keep = np.ones(len(ck) + len(pc), bool)
+            keep[at] = False
+            for name, values in (("_cut_key", cut), ("_cut_cell", inherit), ("_cut_edge", cut // span)):
+                grown = np.empty(len(keep), np.int64)
+                grown[at] = values
+                grown[keep] = getattr(self, name)
+                setattr(self, name, grown)
         nb = len(bk)
-        b0 = np.searchsorted(bk, lo_key)
-        b_count = np.searchsorted(bk, hi_key) - b0
-        c0 = np.searchsorted(self._cut_key, lo_key)
-        c_count = np.searchsorted(self._cut_key, hi_key) - c0
+        n_pairs = len(lo_key)
+        ends = np.concatenate([lo_key, hi_key])
+        b = np.searchsorted(bk, ends)
+        b0, b_count = b[:n_pairs], b[n_pairs:] - b[:n_pairs]
+        c = np.searchsorted(self._cut_key, ends)
+        c0, c_count = c[:n_pairs], c[n_pairs:] - c[:n_pairs]
         covered = np.concatenate([_ranges(b0, b_count), nb + _ranges(c0, c_count)])  # run ids: base, then cut
         runs = _unique(covered)
         bit = np.left_shift(np.uint64(1), k.astype(np.uint64))

@@ -47,6 +47,9 @@ class TargetSearch:
         self._indices = cols[order].astype(np.int32)
         self._indptr = np.zeros(self.n_nodes + 1, np.int32)
         np.cumsum(np.bincount(rows, minlength=self.n_nodes), out=self._indptr[1:])
+        # one matrix whose weights each call overwrites in place (no construction per call)
+        self._graph = sp.csr_matrix((np.ones(len(self._indices)), self._indices, self._indptr),
+                                    shape=(self.n_nodes,) * 2)
 
     def to_target(self, weights, target: int) -> tuple[np.ndarray, np.ndarray]:
         """(cost (N,), next (N,)): the cheapest route's total weight from each node to ``target``
@@ -55,5 +58,5 @@ class TargetSearch:
         w = np.asarray(weights, float).reshape(-1)
         if not np.all((w > 0) & (w < np.inf)):
             raise ValueError("edge weights must be finite and positive")
-        graph = sp.csr_matrix((w[self._slot_edge], self._indices, self._indptr), shape=(self.n_nodes,) * 2)
-        return dijkstra(graph, directed=True, indices=int(target), return_predecessors=True)
+        np.take(w, self._slot_edge, out=self._graph.data)
+        return dijkstra(self._graph, directed=True, indices=int(target), return_predecessors=True)

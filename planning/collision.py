@@ -23,6 +23,8 @@ import numpy as np
 
 #: z extent (m) of the FCL obstacle boxes; anything above twice the footprint radius is exact.
 _BOX_HEIGHT = 10.0
+#: up to this many segments are checked in plain Python (``CollisionWorld._few_free``)
+_FEW = 4
 
 
 def _rotation_z_to(d: np.ndarray) -> np.ndarray:
@@ -59,6 +61,7 @@ class CollisionWorld:
         self.obstacles = tuple(obstacles)
         # (K, 4) xmin, ymin, xmax, ymax of every obstacle
         self.boxes = np.array([o.bounds for o in self.obstacles], dtype=float).reshape(-1, 4)
+        self._box_list = [tuple(row) for row in self.boxes.tolist()]
         self._objects = [
             fcl.CollisionObject(fcl.Box(o.sx, o.sy, _BOX_HEIGHT), fcl.Transform(np.array([o.cx, o.cy, 0.0])))
             for o in self.obstacles
@@ -90,6 +93,8 @@ class CollisionWorld:
         a = np.asarray(a, float).reshape(-1, 2)
         b = np.asarray(b, float).reshape(-1, 2)
         r = self.radius if radius is None else float(radius)
+        if len(a) <= _FEW:
+            return self._few_free(a, b, r)
         free = self._inside(a, r) & self._inside(b, r)  # the arena is convex: endpoints suffice
         if len(self.boxes) == 0 or not free.any():
             return free
@@ -117,6 +122,30 @@ class CollisionWorld:
             if fcl.collide(obj, self._objects[k], request, fcl.CollisionResult()) > 0:
                 free[i] = False
         return free
+
+    def _few_free(self, a: np.ndarray, b: np.ndarray, r: float) -> np.ndarray:
+        """``segments_free`` for a few segments, the same tests in plain Python floats (the
+        numpy set-up costs more than the checks)."""
+        x0, y0, x1, y1 = self.bounds
+        out = np.zeros(len(a), bool)
+        request = sphere = None
+        for i, ((ax, ay), (bx, by)) in enumerate(zip(a.tolist(), b.tolist())):
+            if not (ax >= x0 + r and ax <= x1 - r and ay >= y0 + r and ay <= y1 - r
+                    and bx >= x0 + r and bx <= x1 - r and by >= y0 + r and by <= y1 - r):
+                continue  # the arena is convex: endpoints suffice
+            lo_x, lo_y, hi_x, hi_y = min(ax, bx) - r, min(ay, by) - r, max(ax, bx) + r, max(ay, by) + r
+            free, obj = True, None
+            for k, (bx0, by0, bx1, by1) in enumerate(self._box_list):
+                if lo_x <= bx1 and hi_x >= bx0 and lo_y <= by1 and hi_y >= by0:
+                    if obj is None:
+                        if request is None:
+                            request, sphere = fcl.CollisionRequest(), fcl.Sphere(r)
+                        obj = self._swept_disc(a[i], b[i], r, sphere)
+                    if fcl.collide(obj, self._objects[k], request, fcl.CollisionResult()) > 0:
+                        free = False
+                        break
+            out[i] = free
+        return out
 
     @staticmethod
     def _swept_disc(a: np.ndarray, b: np.ndarray, r: float, sphere) -> fcl.CollisionObject:

@@ -445,7 +445,14 @@ class EdgeTemperatures:
             self._cell_added_count.view()[cells] = np.bincount(local, weights=ah[sensor], minlength=len(cells))
         cells = np.flatnonzero(retemp)
         cell_t = self._cell_t.view()
-        if len(cells):
+        if len(cells) == n_cells:  # every cell: whole arrays, no gathers by cell
+            t = _mean(self._set_total.take(base) + self._cell_added_total.view(),
+                      self._set_count.take(base) + self._cell_added_count.view(), ambient)
+            new = self._cell_new.view()
+            differ = np.flatnonzero((t != cell_t) | new)
+            cell_t[:] = t
+            new[:] = False
+        elif len(cells):
             b = base[cells]
             t = _mean(self._set_total[b] + self._cell_added_total.view()[cells],
                       self._set_count[b] + self._cell_added_count.view()[cells], ambient)
@@ -465,13 +472,13 @@ class EdgeTemperatures:
             dirty[self._cut_edge[hit[self._cut_cell]]] = True
         edges = np.flatnonzero(dirty)
         if 8 * len(edges) > len(dirty):
-            base_t = cell_t[self._base_cell]
+            base_t = cell_t.take(self._base_cell)
             if len(base_t) >= _REDUCEAT_RUNS * len(dirty):  # many runs per edge: one reduction per edge
                 t_edge = np.maximum.reduceat(base_t, self._base_ptr[:-1])
             else:  # few: ufunc.at is cheaper than reduceat's cost per segment
                 t_edge = np.full(len(dirty), -np.inf)
                 np.maximum.at(t_edge, self._base_edge, base_t)
-            np.maximum.at(t_edge, self._cut_edge, cell_t[self._cut_cell])
+            np.maximum.at(t_edge, self._cut_edge, cell_t.take(self._cut_cell))
             self.t_edge = t_edge
         elif len(edges):
             runs = _ranges(self._base_ptr[edges], self._base_ptr[edges + 1] - self._base_ptr[edges])

@@ -34,6 +34,9 @@ from planning.weights import EdgeTemperatures, coverage_intervals, edge_weights,
 
 #: up to this many candidate start edges are estimated in one go, without bounds first
 _FEW_CANDIDATES = 16
+#: of more candidates, this many with the least bounds are estimated first (one call's overhead
+#: dominates: estimating a few more seldom leaves a second call to make)
+_FIRST_ESTIMATES = 12
 
 __all__ = ["PlannerConfig", "PlanResult", "TemperaturePlanner"]
 
@@ -233,8 +236,8 @@ class TemperaturePlanner:
     def _enter(self, p, radius):
         """The start's best roadmap node: (node, weight (-), T (degC) of the start edge), or why
         there is none. Candidates follow the roadmap's rule (``Roadmap.connections``). Many
-        candidates are bounded first (``_start_bounds``): after the four most promising are
-        estimated, only those whose bound does not exceed the best free total are, so the
+        candidates are bounded first (``_start_bounds``): after the ``_FIRST_ESTIMATES`` most promising
+        are estimated, only those whose bound does not exceed the best free total are, so the
         answer is the one estimating them all would give. Edges are swept for collisions only
         in order of total cost, up to the first free one."""
         c = self.config
@@ -263,7 +266,7 @@ class TemperaturePlanner:
         else:  # bound every candidate, estimate the most promising, then all that can still win
             bound = edge_weights(d[reach], self._start_bounds(p, nodes[reach], sensors), c.w_dist, c.w_temp)
             bound += cost_to[reach]
-            estimate(np.argsort(bound, kind="stable")[:8])
+            estimate(np.argsort(bound, kind="stable")[:_FIRST_ESTIMATES])
             best = self._first_free(p, reach, total, done, radius)
             limit = total[best] if best is not None else np.inf
             estimate(np.flatnonzero(~done & (bound <= limit)))
@@ -299,9 +302,11 @@ class TemperaturePlanner:
 
     def _near_pairs(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(point, sensor) index pairs holding every sensor that covers a point (sensor ids as in
-        ``sensors``), from k-d trees over the motes and the remembered sites (slack 1e-9 m)."""
+        ``sensors``), from k-d trees over the motes and the remembered sites (slack 1e-9 m); the
+        sites remembered since the site tree was built are tested directly, until they are many."""
         c = self.config
-        if self._site_tree is None or self._site_tree.n != len(self.memory):
+        n_sites = len(self.memory)
+        if self._site_tree is None or n_sites - self._site_tree.n > max(64, self._site_tree.n // 4):
             self._site_tree = cKDTree(self.memory.sites)
         at = cKDTree(points)
         ii, kk = [], []
@@ -310,6 +315,14 @@ class TemperaturePlanner:
             if tree.n:
                 found = at.sparse_distance_matrix(tree, radius * (1 + 1e-9) + 1e-9, output_type="ndarray")
                 ii.append(found["i"]), kk.append(found["j"] + offset)
+        n_tree = self._site_tree.n
+        if n_sites > n_tree:  # the newest sites, against every point
+            tail = self.memory.sites[n_tree:]
+            reach = c.onboard_radius * (1 + 1e-9) + 1e-9
+            pts = np.asarray(points, float).reshape(-1, 2)
+            d2 = (pts[:, 0, None] - tail[None, :, 0]) ** 2 + (pts[:, 1, None] - tail[None, :, 1]) ** 2
+            i, j = np.nonzero(d2 <= reach * reach)
+            ii.append(i), kk.append(j + len(self.motes) + n_tree)
         return np.concatenate(ii or [np.zeros(0, np.int64)]), np.concatenate(kk or [np.zeros(0, np.int64)])
 
     def _start_bounds(self, p, ends, sensors) -> np.ndarray:

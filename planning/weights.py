@@ -63,18 +63,17 @@ def _pair_intervals(a, b, s, r, n: int, e, k, sensor_offset: int):
     empty = (np.zeros(0, np.int64),) * 4
     if len(e) == 0:
         return empty
-    sx_all, sy_all = s[:, 0], s[:, 1]
     # coordinates as separate columns; x * x + y * y is what (v ** 2).sum(axis=1) computes
-    ax, ay = a[e, 0], a[e, 1]
-    dx, dy = b[e, 0] - ax, b[e, 1] - ay
-    sx, sy, rk = sx_all[k], sy_all[k], r[k]
+    ax, ay = a[:, 0].take(e), a[:, 1].take(e)
+    dx, dy = b[:, 0].take(e) - ax, b[:, 1].take(e) - ay
+    sx, sy, rk = s[:, 0].take(k), s[:, 1].take(k), r.take(k)
     rx, ry = ax - sx, ay - sy
     A = dx * dx + dy * dy
     # keep pairs whose disc reaches the segment (slack: the pointwise fix-up below decides)
     tc = np.clip(-(rx * dx + ry * dy) / np.maximum(A, 1e-300), 0.0, 1.0)
     cx, cy = rx + tc * dx, ry + tc * dy
     near = np.flatnonzero(cx * cx + cy * cy <= (rk + 1e-6) ** 2)
-    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A = (v[near] for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A))
+    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A = (v.take(near) for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A))
     B = 2 * (rx * dx + ry * dy)
     r2 = rk ** 2
     C = (rx * rx + ry * ry) - r2
@@ -88,23 +87,18 @@ def _pair_intervals(a, b, s, r, n: int, e, k, sensor_offset: int):
     t1 = np.where(disc < 0, -1.0, t1)
     first = np.clip(np.ceil(t0 * (n - 1)), 0, n - 1).astype(np.int64)
     last = np.clip(np.floor(t1 * (n - 1)), 0, n - 1).astype(np.int64)
-
-    def covered(i):  # point i = a + (i / (n - 1)) (b - a), as ``edge_points`` places it
-        t = i / (n - 1)
-        px, py = ax + t * dx, ay + t * dy
-        return (px - sx) ** 2 + (py - sy) ** 2 <= r2
-
+    # the pointwise rule at first - 1 .. first + 1 and last - 1 .. last + 1 in one go, point i at
+    # a + (i / (n - 1)) (b - a) as ``edge_points`` places it (rows outside 0 .. n - 1 go unused)
+    t = np.stack([first - 1, first, first + 1, last - 1, last, last + 1]) / (n - 1)
+    cov = (ax + t * dx - sx) ** 2 + (ay + t * dy - sy) ** 2 <= r2
     # make the closed-form ends agree with the pointwise rule (rounding moves them by at most one)
-    c_first, c_last = covered(first), covered(last)
-    grow_first = (first > 0) & covered(np.maximum(first - 1, 0))
-    grow_last = (last < n - 1) & covered(np.minimum(last + 1, n - 1))
-    first = np.where(grow_first, first - 1, np.where(c_first, first, first + 1))
-    last = np.where(grow_last, last + 1, np.where(c_last, last, last - 1))
-    keep = np.flatnonzero(first <= last)
-    e, k, first, last, ax, ay, dx, dy, sx, sy, r2 = (
-        v[keep] for v in (e, k, first, last, ax, ay, dx, dy, sx, sy, r2))
-    keep = covered(first) & covered(last)
-    return e[keep], k[keep] + sensor_offset, first[keep], last[keep]
+    grow_first = (first > 0) & cov[0]
+    grow_last = (last < n - 1) & cov[5]
+    ok = (grow_first | cov[1] | cov[2]) & (grow_last | cov[4] | cov[3])  # the rule holds at both new ends
+    first = np.where(grow_first, first - 1, np.where(cov[1], first, first + 1))
+    last = np.where(grow_last, last + 1, np.where(cov[4], last, last - 1))
+    keep = np.flatnonzero(ok & (first <= last))
+    return e.take(keep), k.take(keep) + sensor_offset, first.take(keep), last.take(keep)
 
 
 @dataclass
@@ -250,6 +244,8 @@ def _distinct_rows(m: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 #: sensors added in one step of ``EdgeTemperatures.add_sensors`` (bits of a uint64 mask)
 _CHUNK = 62
+#: from this many runs per edge on, ``np.maximum.reduceat`` beats ``np.maximum.at`` (measured)
+_REDUCEAT_RUNS = 10
 
 
 class EdgeTemperatures:
@@ -300,6 +296,8 @@ class EdgeTemperatures:
         self._cell_ptr = _Growable(np.zeros(n_sets + 1, np.int64))  # added sensors of each cell (CSR)
         self._entry_cell = _Growable(np.zeros(0, np.int64))
         self._entry_sensor = _Growable(np.zeros(0, np.int64))
+        self._sensor_entry0 = _Growable(np.zeros(0, np.int64))  # no entry of added sensor s before this
+        self._set_matrix: sp.csr_matrix | None = None  # (sets x fixed sensors), for ``series``
         self._cell_added_total = _Growable(np.zeros(n_sets))
         self._cell_added_count = _Growable(np.zeros(n_sets))
         self._cell_t = _Growable(np.zeros(n_sets))
@@ -321,6 +319,7 @@ class EdgeTemperatures:
         r = np.asarray(r, float).reshape(-1)
         offset = self.n_added
         self.n_added += len(r)
+        self._sensor_entry0.extend(np.full(len(r), self._entry_cell.n))  # later entries come after
         for s in range(0, len(r), _CHUNK):
             sl = slice(s, s + _CHUNK)
             cxy, cr = xy[sl], r[sl]
@@ -349,16 +348,23 @@ class EdgeTemperatures:
         else:
             fresh = bk[pb] != cut
             inherit = self._base_cell[pb]
-        if fresh.any():  # a cut inside a run starts a new run in the same cell
-            cut, pc, inherit = cut[fresh], pc[fresh], inherit[fresh]
-            self._cut_key = np.insert(ck, pc, cut)
-            self._cut_cell = np.insert(self._cut_cell, pc, inherit)
-            self._cut_edge = np.insert(self._cut_edge, pc, cut // span)
+        if fresh.any():  # a cut inside a run starts a new run in the same cell (np.insert, for
+            cut, pc, inherit = cut[fresh], pc[fresh], inherit[fresh]  # three arrays at once)
+            at = pc + np.arange(len(pc))  # pc is sorted: where the new runs land
+            keep = np.ones(len(ck) + len(pc), bool)
+            keep[at] = False
+            for name, values in (("_cut_key", cut), ("_cut_cell", inherit), ("_cut_edge", cut // span)):
+                grown = np.empty(len(keep), np.int64)
+                grown[at] = values
+                grown[keep] = getattr(self, name)
+                setattr(self, name, grown)
         nb = len(bk)
-        b0 = np.searchsorted(bk, lo_key)
-        b_count = np.searchsorted(bk, hi_key) - b0
-        c0 = np.searchsorted(self._cut_key, lo_key)
-        c_count = np.searchsorted(self._cut_key, hi_key) - c0
+        n_pairs = len(lo_key)
+        ends = np.concatenate([lo_key, hi_key])
+        b = np.searchsorted(bk, ends)
+        b0, b_count = b[:n_pairs], b[n_pairs:] - b[:n_pairs]
+        c = np.searchsorted(self._cut_key, ends)
+        c0, c_count = c[:n_pairs], c[n_pairs:] - c[:n_pairs]
         covered = np.concatenate([_ranges(b0, b_count), nb + _ranges(c0, c_count)])  # run ids: base, then cut
         runs = _unique(covered)
         bit = np.left_shift(np.uint64(1), k.astype(np.uint64))
@@ -411,26 +417,25 @@ class EdgeTemperatures:
         last, self._last = self._last, (vh, h, avh, ah, ambient)
         n_cells = self.n_cells
         base = self._cell_base.view()
+        # every set's sums afresh (few entries): the same sums, in the same order, as any subset's
+        n_sets = len(self._set_total)
+        set_total = np.bincount(self._set_entry, weights=vh[self._set_sensor], minlength=n_sets)
+        set_count = np.bincount(self._set_entry, weights=h[self._set_sensor], minlength=n_sets)
         if last is None or last[4] != ambient:
-            sets = np.ones(len(self._set_total), bool)
             recount = np.ones(n_cells, bool)
             retemp = recount
         else:
-            changed = (vh != last[0]) | (h != last[1])
-            sets = np.zeros(len(self._set_total), bool)
-            sensors = np.flatnonzero(changed)
-            sets[self._sensor_sets[_ranges(self._sensor_ptr[sensors], np.diff(self._sensor_ptr)[sensors])]] = True
             n_old = len(last[2])
             moved = np.flatnonzero((avh[:n_old] != last[2]) | (ah[:n_old] != last[3]))
             recount = self._cell_new.view().copy()
-            if len(moved):
+            if len(moved):  # the cells holding a moved sensor: entries from its first one on
+                start = int(self._sensor_entry0.view()[moved].min())
                 hit = np.zeros(self.n_added, bool)
                 hit[moved] = True
-                recount[self._entry_cell.view()[hit[self._entry_sensor.view()]]] = True
+                recount[self._entry_cell.view()[start:][hit[self._entry_sensor.view()[start:]]]] = True
+            sets = (set_total != self._set_total) | (set_count != self._set_count)
             retemp = recount | sets[base]
-        if sets.any():
-            self._set_total = _sums_into(self._set_total, sets, self._set_entry, self._set_sensor, vh)
-            self._set_count = _sums_into(self._set_count, sets, self._set_entry, self._set_sensor, h)
+        self._set_total, self._set_count = set_total, set_count
         if recount.any():
             cells, ptr = np.flatnonzero(recount), self._cell_ptr.view()
             entries = _ranges(ptr[cells], ptr[cells + 1] - ptr[cells])
@@ -440,7 +445,14 @@ class EdgeTemperatures:
             self._cell_added_count.view()[cells] = np.bincount(local, weights=ah[sensor], minlength=len(cells))
         cells = np.flatnonzero(retemp)
         cell_t = self._cell_t.view()
-        if len(cells):
+        if len(cells) == n_cells:  # every cell: whole arrays, no gathers by cell
+            t = _mean(self._set_total.take(base) + self._cell_added_total.view(),
+                      self._set_count.take(base) + self._cell_added_count.view(), ambient)
+            new = self._cell_new.view()
+            differ = np.flatnonzero((t != cell_t) | new)
+            cell_t[:] = t
+            new[:] = False
+        elif len(cells):
             b = base[cells]
             t = _mean(self._set_total[b] + self._cell_added_total.view()[cells],
                       self._set_count[b] + self._cell_added_count.view()[cells], ambient)
@@ -460,9 +472,13 @@ class EdgeTemperatures:
             dirty[self._cut_edge[hit[self._cut_cell]]] = True
         edges = np.flatnonzero(dirty)
         if 8 * len(edges) > len(dirty):
-            t_edge = np.full(len(dirty), -np.inf)
-            np.maximum.at(t_edge, self._base_edge, cell_t[self._base_cell])
-            np.maximum.at(t_edge, self._cut_edge, cell_t[self._cut_cell])
+            base_t = cell_t.take(self._base_cell)
+            if len(base_t) >= _REDUCEAT_RUNS * len(dirty):  # many runs per edge: one reduction per edge
+                t_edge = np.maximum.reduceat(base_t, self._base_ptr[:-1])
+            else:  # few: ufunc.at is cheaper than reduceat's cost per segment
+                t_edge = np.full(len(dirty), -np.inf)
+                np.maximum.at(t_edge, self._base_edge, base_t)
+            np.maximum.at(t_edge, self._cut_edge, cell_t.take(self._cut_cell))
             self.t_edge = t_edge
         elif len(edges):
             runs = _ranges(self._base_ptr[edges], self._base_ptr[edges + 1] - self._base_ptr[edges])
@@ -479,13 +495,41 @@ class EdgeTemperatures:
         self.update(value, has, added_value, added_has, ambient)
         return self.t_edge.copy()
 
-
-def _sums_into(out, rows, entry_row, entry_col, x) -> np.ndarray:
-    """out with out[i] = sum of x[entry_col] over the entries of row i, for the rows marked in
-    ``rows`` (in entry order, so the result does not depend on which rows are recomputed)."""
-    sel = rows[entry_row]
-    sums = np.bincount(entry_row[sel], weights=x[entry_col[sel]], minlength=len(out))
-    return np.where(rows, sums, out)
+    def series(self, value, has, added_value, added_has, ambient: float) -> np.ndarray:
+        """(B, E) T_edge (degC) for B sets of readings at once: fixed-sensor value and has (F, B),
+        added-sensor value and has (A, B). Row b is what ``update`` with column b would give, bit
+        for bit (the same sums in the same order, as sparse products); the state ``update``
+        keeps is left as it is."""
+        h = np.asarray(has, float)
+        vh = np.asarray(value, float) * h
+        ah = np.asarray(added_has, float)
+        avh = np.asarray(added_value, float) * ah
+        if h.ndim != 2 or ah.ndim != 2 or len(h) != self.n_fixed or len(ah) != self.n_added or h.shape[1] != ah.shape[1]:
+            raise ValueError(f"expected ({self.n_fixed}, B) fixed and ({self.n_added}, B) added sensor values, "
+                             f"got {h.shape} and {ah.shape}")
+        n_edges = len(self.a)
+        if n_edges == 0:
+            return np.zeros((h.shape[1], 0))
+        if self._set_matrix is None:
+            self._set_matrix = sp.csr_matrix((np.ones(len(self._set_sensor)), self._set_sensor,
+                                              np.searchsorted(self._set_entry, np.arange(len(self._set_total) + 1))),
+                                             shape=(len(self._set_total), self.n_fixed))
+        ms = self._set_matrix
+        cells = sp.csr_matrix((np.ones(self._entry_sensor.n), self._entry_sensor.view(), self._cell_ptr.view()),
+                              shape=(self.n_cells, self.n_added))
+        n_b = h.shape[1]
+        # as update: the fixed set's sums plus the added sensors' (values and counts side by side)
+        sums = (ms @ np.concatenate([vh, h], axis=1))[self._cell_base.view()] + cells @ np.concatenate([avh, ah], axis=1)
+        total, count = sums[:, :n_b], sums[:, n_b:]
+        cell_t = np.full(total.shape, float(ambient))
+        np.divide(total, count, out=cell_t, where=count > 0)
+        cell_t = np.ascontiguousarray(cell_t.T)  # (B, cells): runs reduce along rows
+        t_edge = np.maximum.reduceat(cell_t[:, self._base_cell], self._base_ptr[:-1], axis=1)
+        if len(self._cut_key):
+            ce = self._cut_edge
+            head = np.flatnonzero(np.concatenate([[True], ce[1:] != ce[:-1]]))
+            t_edge[:, ce[head]] = np.maximum(t_edge[:, ce[head]], np.maximum.reduceat(cell_t[:, self._cut_cell], head, axis=1))
+        return t_edge
 
 
 def edge_weights(lengths, t_edge, w_dist: float, w_temp: float, floor: float = 1e-9) -> np.ndarray:

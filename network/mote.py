@@ -282,19 +282,20 @@ class MoteLogic:
     def _rows_heard(self, receivers: np.ndarray, alive: np.ndarray, epochs: np.ndarray) -> None:
         """Evidence from whole (n, M) bitmaps ``alive`` heard by ``receivers`` in ``epochs``."""
         ev = self.evidence
-        listed = alive.any(axis=1)
-        if not listed.any():
+        rows, ids = np.nonzero(alive)
+        if not len(rows):
             return
-        r, lv, e = receivers[listed], alive[listed], epochs[listed]
+        r, e = receivers[rows], epochs[rows]
+        e0 = int(e[0])
+        # each listed (hearer, id) pair takes the epoch if later: a pair listed twice in one epoch
+        # reads and writes the same value; epochs in ascending order, so the latest wins
+        if (e == e0).all():
+            ev[r, ids] = np.maximum(ev[r, ids], e0)
+            return
         for ek in np.unique(e).tolist():
             sel = e == ek
-            rr, ll = r[sel], lv[sel]
-            order = np.argsort(rr, kind="stable")
-            rr, ll = rr[order], ll[order]
-            starts = np.flatnonzero(np.r_[True, rr[1:] != rr[:-1]])
-            u = rr[starts]
-            anyl = np.logical_or.reduceat(ll, starts, axis=0)
-            ev[u] = np.where(anyl, np.maximum(ev[u], ek), ev[u])
+            rr, ii = r[sel], ids[sel]
+            ev[rr, ii] = np.maximum(ev[rr, ii], ek)
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):
@@ -315,22 +316,25 @@ class MoteLogic:
         if new.any():
             left = np.where(new, report_tries(cfg, depths)[:, None], left)
         listed = mis & (left > 0)
-        over = listed.sum(axis=1) > self._max_missing
-        for i in np.flatnonzero(over):  # the packet holds so many ids: the others wait their turn
-            keep = np.flatnonzero(listed[i])[: self._max_missing]
-            listed[i] = False
-            listed[i, keep] = True
+        n_listed = listed.sum(axis=1)
+        some = bool(n_listed.any())
+        if some:
+            for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
+                keep = np.flatnonzero(listed[i])[: self._max_missing]
+                listed[i] = False
+                listed[i, keep] = True
+            n_listed = listed.sum(axis=1)
         self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
         self.miss[motes] = miss
         self.missing[motes] = mis
         self.prev_tick[motes] = t
-        has_missing = listed.any(axis=1)
+        has_missing = n_listed > 0
         missing = _empty(n)
-        if has_missing.any():
+        if some:
             nbr = self.nbr[motes]
             for i in np.flatnonzero(has_missing):
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
-        epoch = np.full(n, int(epoch_of(cfg, t)), dtype=np.int64)
+        epoch = np.full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
         if not self.border_mode:
             flag = np.ones(n, dtype=bool)
             return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
@@ -359,7 +363,7 @@ class MoteLogic:
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
         self.due[motes[flag]] = t  # the first flag-off message after a flagged one goes at once
-        alive = self._window(self._bitmap(motes, int(epoch[0]), listed.sum(axis=1)))
+        alive = self._window(self._bitmap(motes, int(epoch[0]), n_listed))
         return flag, flag | beat, kind.astype(np.int8), missing, alive, epoch
 
     def _no_bitmaps(self, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -448,8 +448,12 @@ class SensorNetwork:
         return temps
 
     def _originate(self, t_o: float, items: list):
-        motes = np.concatenate([m for _, m in items])
-        qs = np.concatenate([np.full(len(m), q, dtype=np.int64) for q, m in items])
+        if len(items) == 1:
+            q, motes = items[0]
+            qs = np.full(len(motes), q, dtype=np.int64)
+        else:
+            motes = np.concatenate([m for _, m in items])
+            qs = np.concatenate([np.full(len(m), q, dtype=np.int64) for q, m in items])
         temps = self._read(t_o)
         ok = self._fail[motes] > t_o
         if not ok.all():
@@ -673,7 +677,10 @@ class SensorNetwork:
         q, s, d, r, slot = q[ok], s[ok], d[ok], r[ok], slot[ok]
         order = np.lexsort((self.rng.random(len(q)), d, r, q))  # least depth, ties at random
         key = (q * (self.n_motes + 1) + r)[order]
-        first = order[np.flatnonzero(np.r_[True, key[1:] != key[:-1]])]
+        head = np.empty(len(key), dtype=bool)  # the first of each (query, mote) run
+        head[0] = True
+        np.not_equal(key[1:], key[:-1], out=head[1:])
+        first = order[head]
         q, s, d, r, slot = q[first], s[first], d[first], r[first], slot[first]
         self._joined[slot, r] = True
         self._parent[slot, r] = s
@@ -692,8 +699,11 @@ class SensorNetwork:
                    np.full(n, -1), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
         inside = self._disc[q % self._R, r]
         q, r = q[inside], r[inside]
-        for qq in np.unique(q).tolist():
-            motes = r[q == qq]
+        if not len(q):
+            return
+        q0 = int(q[0])
+        groups = [(q0, r)] if (q == q0).all() else [(qq, r[q == qq]) for qq in np.unique(q).tolist()]
+        for qq, motes in groups:
             t_end = self._ring_end[qq % self._R]
             i = 0
             while t_send + i * cfg.t_p < t_end - 1e-6:

@@ -224,13 +224,13 @@ class MoteLogic:
         return np.searchsorted(self._keys, hearers * (len(self.nbr) + 1) + motes)
 
     def heard(self, receivers: np.ndarray, senders: np.ndarray, t: float,
-              own_reading: np.ndarray | None = None, temps: np.ndarray | None = None) -> None:
+              own_reading: np.ndarray | None = None, temps: np.ndarray | None = None, robots: bool = True) -> None:
         """Motes ``receivers`` heard ``senders`` at ``t`` (ids >= M: a robot's mote);
-        ``own_reading`` marks originations (the sender's own reading ``temps``), which neighbours
-        remember for the border rule."""
+        ``own_reading`` marks originations (the sender's own reading ``temps``; True: all of them),
+        which neighbours remember for the border rule; ``robots`` False: no sender is a robot's mote."""
         m = len(self.nbr)
-        robot = senders >= m
-        if robot.any():
+        robot = senders >= m if robots else None
+        if robots and robot.any():
             self._heard_robot[receivers[robot]] = t
             idx = np.zeros(len(senders), dtype=np.int64)
             idx[~robot] = self._col(receivers[~robot], senders[~robot])
@@ -238,7 +238,10 @@ class MoteLogic:
         else:
             idx = self._col(receivers, senders)
             self._heard.reshape(-1)[idx] = t
-        if own_reading is not None and own_reading.any():
+        if own_reading is True:
+            self.nb_temp.reshape(-1)[idx] = temps
+            self.nb_time.reshape(-1)[idx] = t
+        elif own_reading is not None and own_reading.any():
             i = idx[own_reading]  # originations come from motes
             self.nb_temp.reshape(-1)[i] = temps[own_reading]
             self.nb_time.reshape(-1)[i] = t

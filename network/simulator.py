@@ -152,7 +152,8 @@ class SensorNetwork:
         self._rparent = np.full((r, nr), NO_PARENT, dtype=np.int64)  # robots' motes in others' trees
         self._rdepth = np.full((r, nr), -1, dtype=np.int64)
         self._counts = np.zeros(len(COLS), dtype=np.int64)
-        self._coltab = _count_columns(nr > 1, config.pickup)  # counts column of each (kind, why)
+        self._coltab = _count_columns(nr > 1, config.pickup)
+        self._simple = nr == 1 and not config.pickup  # _handle's fast path  # counts column of each (kind, why)
         self._qcounts = np.zeros((16, len(COLS)), dtype=np.int64)
         self._slots: dict[int, list] = {}
         self._heap: list[int] = []
@@ -573,6 +574,8 @@ class SensorNetwork:
     def _handle(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray, one=None) -> None:
         """What the receivers ``rj`` do with packets ``ti`` of batch ``b`` landing at ``t``
         (``one``: the query of every packet, when they share one)."""
+        if self._simple:
+            return self._handle_simple(t, b, ti, rj, one)
         m = self.n_motes
         sender, kind, q = b[_S], b[_K], b[_Q]
         to_robot = rj >= m
@@ -644,29 +647,113 @@ class SensorNetwork:
         fw = b[_F][ar]  # the robot's mote hands on to its controller what a mote would forward
         ar, robots = ar[fw], robots[fw]
         if len(ar):
-            arrival = t + self._proc
-            pos = self._xy
-            epoch_s = self.config.liveness_epoch
-            ms = b[_MS][ar]
-            lv = b[_LV][ar]
-            listed = lv.any(axis=1).tolist() if lv.shape[1] else [False] * len(ar)
-            queries = self.queries
-            pending = self._pending
-            for j, (i, robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
-                    ar.tolist(), robots.tolist(), b[_O][ar].tolist(), b[_Q][ar].tolist(), kind[ar].tolist(),
-                    b[_T][ar].tolist(), b[_RT][ar].tolist(), b[_B][ar].tolist(), b[_H][ar].tolist(),
-                    b[_AE][ar].tolist(), b[_LS][ar].tolist())):
-                if k == SHARE:
-                    pending[robot].extend(
-                        Delivery(int(mid), pos[mid], float(temp), float(rt), arrival,
-                                 bool(border), hops=hops + 1, shared_by=o - m, via=qi)
-                        for mid, temp, rt, border in ms[j])
-                    continue
-                qq = queries[qi]
-                alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
-                since = ae * epoch_s if alive else -math.inf
-                pending[robot].append(Delivery(o, pos[o], temp, rt, arrival, border, ms[j], hops + 1, qi, qq.center,
-                                               qq.radius, alive, since))
+            self._to_controller(t, b, ar, robots)
+
+    def _to_controller(self, t: float, b: tuple, ar: np.ndarray, robots: np.ndarray) -> None:
+        """Packets ``ar`` of ``b``, addressed to robots' motes ``robots`` at ``t``, to be forwarded:
+        their controllers get them ``processing_delay`` later."""
+        m = self.n_motes
+        kind = b[_K]
+        arrival = t + self._proc
+        pos = self._xy
+        epoch_s = self.config.liveness_epoch
+        ms = b[_MS][ar]
+        lv = b[_LV][ar]
+        listed = lv.any(axis=1).tolist() if lv.shape[1] else [False] * len(ar)
+        queries = self.queries
+        pending = self._pending
+        for j, (i, robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
+                ar.tolist(), robots.tolist(), b[_O][ar].tolist(), b[_Q][ar].tolist(), kind[ar].tolist(),
+                b[_T][ar].tolist(), b[_RT][ar].tolist(), b[_B][ar].tolist(), b[_H][ar].tolist(),
+                b[_AE][ar].tolist(), b[_LS][ar].tolist())):
+            if k == SHARE:
+                pending[robot].extend(
+                    Delivery(int(mid), pos[mid], float(temp), float(rt), arrival,
+                             bool(border), hops=hops + 1, shared_by=o - m, via=qi)
+                    for mid, temp, rt, border in ms[j])
+                continue
+            qq = queries[qi]
+            alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
+            since = ae * epoch_s if alive else -math.inf
+            pending[robot].append(Delivery(o, pos[o], temp, rt, arrival, border, ms[j], hops + 1, qi, qq.center,
+                                           qq.radius, alive, since))
+
+    def _handle_simple(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray, one) -> None:
+        """``_handle`` with one robot and no pick-up points (the usual run), in fewer numpy calls:
+        the batch holds only queries, data and forwards, and only queries have no destination
+        (-1), so whole-batch masks are skipped when a batch holds one kind or the robot's mote
+        hears nothing."""
+        m = self.n_motes
+        sender, kind, q = b[_S], b[_K], b[_Q]
+        rx = np.bincount(rj, minlength=m + 1)
+        self._rx += rx
+        n_rob = int(rx[m])
+        if one is None:
+            qr = q[ti]
+            self._add(COL_RX, qr)
+            if n_rob:
+                self._add(COL_ROBOT_RX, qr[rj == m])
+        else:
+            n = len(ti)
+            self._qcounts[one, COL_RX] += n
+            self._counts[COL_RX] += n
+            if n_rob:
+                self._qcounts[one, COL_ROBOT_RX] += n_rob
+                self._counts[COL_ROBOT_RX] += n_rob
+        if not len(ti):
+            return
+        n_query, n_data, n_fwd = np.bincount(kind, minlength=3).tolist()
+        mixed = (n_query > 0) + (n_data > 0) + (n_fwd > 0) > 1
+        if n_rob:
+            mote = rj < m
+            tm, rm = ti[mote], rj[mote]
+        else:
+            tm, rm = ti, rj
+        km = kind[tm] if mixed else None
+        own = None if not n_data else (km == DATA if mixed else True)  # originations: their sender's reading
+        self.logic.heard(rm, sender[tm], t, own, b[_T][tm] if n_data else None, robots=n_query > 0)
+        if n_query:
+            if mixed:
+                mq = km == QUERY
+                if mq.any():
+                    self._join(t, b, tm[mq], rm[mq])
+            elif len(tm):
+                self._join(t, b, tm, rm)
+        if not (n_data or n_fwd):
+            return
+        if self.logic.border_mode:  # data and forwards heard by motes: liveness evidence
+            if mixed:
+                c = km != QUERY
+                di, dr, own = tm[c], rm[c], km[c] == DATA
+            else:
+                di, dr, own = tm, rm, n_data > 0
+            if len(di):
+                self.logic.overheard(dr, b[_O][di], (b[_LS][di], b[_LV][di]), b[_AE][di], b[_RT][di],
+                                     ~b[_B][di] & (b[_T][di] < self.config.border_threshold), own)
+        md = rj == b[_D][ti]  # addressed: data and forwards (queries go to -1)
+        if not md.any():
+            return
+        a, r = ti[md], rj[md]
+        if n_rob:
+            at_mote = r < m
+            am, rm = a[at_mote], r[at_mote]
+        else:
+            am, rm = a, r
+        if len(am):
+            self.logic.addressed(rm, sender[am], q[am])
+            f = b[_F][am]
+            if f.any():
+                am, rm = am[f], rm[f]
+                qa = q[am]
+                nb = (rm, np.full(len(am), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
+                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
+                      b[_LV][am], b[_AE][am], b[_LS][am])
+                self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
+        if n_rob:
+            ar = a[~at_mote]
+            ar = ar[b[_F][ar]]  # the robot's mote hands on to its controller what a mote would forward
+            if len(ar):
+                self._to_controller(t, b, ar, np.zeros(len(ar), np.int64))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
         q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]

@@ -283,22 +283,26 @@ class MoteLogic:
             ev[receivers[cancel], origins[cancel]] = _NEVER
 
     def _rows_heard(self, receivers: np.ndarray, alive: np.ndarray, epochs: np.ndarray) -> None:
-        """Evidence from whole (n, M) bitmaps ``alive`` heard by ``receivers`` in ``epochs``."""
+        """Evidence from whole (n, M) bitmaps ``alive`` heard by ``receivers`` in ``epochs``: the
+        rows or-reduced per hearer and epoch (epochs ascending, so the latest wins)."""
         ev = self.evidence
-        rows, ids = np.nonzero(alive)
-        if not len(rows):
-            return
-        r, e = receivers[rows], epochs[rows]
-        e0 = int(e[0])
-        # each listed (hearer, id) pair takes the epoch if later: a pair listed twice in one epoch
-        # reads and writes the same value; epochs in ascending order, so the latest wins
-        if (e == e0).all():
-            ev[r, ids] = np.maximum(ev[r, ids], e0)
-            return
-        for ek in np.unique(e).tolist():
-            sel = e == ek
-            rr, ii = r[sel], ids[sel]
-            ev[rr, ii] = np.maximum(ev[rr, ii], ek)
+        e0 = int(epochs[0])
+        if (epochs == e0).all():
+            groups = [(e0, receivers, alive)]
+        else:
+            groups = [(ek, receivers[epochs == ek], alive[epochs == ek]) for ek in np.unique(epochs).tolist()]
+        for ek, rr, ll in groups:
+            order = np.argsort(rr, kind="stable")
+            rr = rr[order]
+            head = np.empty(len(rr), dtype=bool)  # the first row of each hearer
+            head[0] = True
+            np.not_equal(rr[1:], rr[:-1], out=head[1:])
+            starts = np.flatnonzero(head)
+            u = rr[starts]
+            anyl = np.logical_or.reduceat(ll[order], starts, axis=0)
+            evu = ev[u]
+            np.maximum(evu, ek, out=evu, where=anyl)
+            ev[u] = evu
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):

@@ -66,6 +66,7 @@ from network.energy import energy_report, mote_energy_j
 from network.messages import (BEACON, COL_BEACON, COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX,
                               COL_SHARED, COL_WAKE, COLS, DATA, FLAGGED, FORWARD, QUERY, SHARE, Delivery, MessageCounts,
                               Query, share_capacity)
+from network.messages import delivery as _delivery
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 from network.pickup import HoldStore, nearest_mote, pickup_point
@@ -675,8 +676,8 @@ class SensorNetwork:
             qq = queries[qi]
             alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
             since = ae * epoch_s if alive else -math.inf
-            pending[robot].append(Delivery(o, pos[o], temp, rt, arrival, border, ms[j], hops + 1, qi, qq.center,
-                                           qq.radius, alive, since))
+            pending[robot].append(_delivery(o, pos[o], temp, rt, arrival, border, ms[j], hops + 1, qi, qq.center,
+                                            qq.radius, alive, since, -1, -1))
 
     def _handle_simple(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray, one) -> None:
         """``_handle`` with one robot and no pick-up points (the usual run), in fewer numpy calls:
@@ -854,8 +855,8 @@ class SensorNetwork:
             self._qcounts[q0, :COL_RX] += c
             self._counts[:COL_RX] += c
             return
-        for c in np.unique(col).tolist():
-            self._add(c, q[col == c])
+        np.add.at(self._qcounts, (q, col), 1)
+        self._counts += np.bincount(col, minlength=len(COLS))
 
     def _add(self, col: int, q: np.ndarray, weights: np.ndarray | None = None, one=None) -> None:
         """Add to column ``col`` one per entry of ``q`` (query ids) or ``weights``; ``one``: the

@@ -33,8 +33,11 @@ class Links:
         self.robots = np.zeros((self.nr, self.nr), dtype=bool)  # robot a -> robot b
         self._keep = m + self.nr <= DENSE_MAX
         self._dense = None
+        self._rows = None  # small networks: each mote's receivers (motes, then robots' motes), an array each
         if self._keep:
             self.dense()
+            self._rows = [self.indices[a:b] for a, b in zip(self.indptr[:-1].tolist(), self.indptr[1:].tolist())]
+            self._mote_rows = list(self._rows)
 
     @classmethod
     def from_dense(cls, links: np.ndarray, n_robots: int) -> "Links":
@@ -46,8 +49,12 @@ class Links:
     def set_robot(self, robot: int, hears: np.ndarray, heard_by: np.ndarray | None = None) -> None:
         """Robot ``robot``'s mote links to the motes: ``hears`` (M,) bool the motes it hears,
         ``heard_by`` those that hear it (default the same)."""
+        changed = np.flatnonzero(self.robot_in[robot] != hears) if self._rows is not None else ()
         self.robot_in[robot] = hears
         self.robot_out[robot] = hears if heard_by is None else heard_by
+        for i in changed.tolist() if len(changed) else ():
+            extra = self.m + np.flatnonzero(self.robot_in[:, i])
+            self._rows[i] = np.r_[self._mote_rows[i], extra] if len(extra) else self._mote_rows[i]
         if self._keep:
             i = self.m + robot
             self._dense[i, :self.m] = self.robot_out[robot]
@@ -106,10 +113,17 @@ class Links:
         ``senders``, receiver id) in row-major order (sender by sender, receivers ascending), as
         ``np.nonzero(dense[senders] & can_hear)`` gives them, and the links per sender."""
         s = np.asarray(senders, dtype=np.int64)
-        if self._keep:
-            tried = self._dense[s] & can_hear[None, :]
-            ti, rj = np.nonzero(tried)
-            return ti, rj, tried.sum(axis=1)
+        if self._rows is not None:  # the senders' rows joined: what the dense matrix's nonzero gives
+            n, m, rows = len(s), self.m, self._rows
+            got = [rows[i] if i < m else self._robot_row(i - m) for i in s.tolist()]
+            cnt = np.fromiter(map(len, got), np.int64, n)
+            rj = np.concatenate(got) if n else np.zeros(0, np.int64)
+            ti = np.repeat(np.arange(n, dtype=np.int64), cnt)
+            keep = can_hear[rj]
+            if not keep.all():
+                ti, rj = ti[keep], rj[keep]
+                cnt = np.bincount(ti, minlength=n)
+            return ti, rj, cnt
         n, m = len(s), self.m
         mote = s < m
         sm = np.where(mote, s, 0)
@@ -129,6 +143,10 @@ class Links:
         if not keep.all():
             ti, rj = ti[keep], rj[keep]
         return ti, rj, np.bincount(ti, minlength=n)
+
+    def _robot_row(self, a: int) -> np.ndarray:
+        """The receivers of robot ``a``'s mote: motes, then robots' motes, ascending."""
+        return np.r_[np.flatnonzero(self.robot_out[a]), self.m + np.flatnonzero(self.robots[a])].astype(np.int64)
 
     def _robot_receivers(self, s: np.ndarray, mote: np.ndarray):
         """Links of ``s`` that involve a robot's mote, (row, receiver) sorted by row then receiver."""

@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from network.small import every as _every
+from network.small import nz as _nz
 
 ALIVE, DESTROYED, BROKEN = 0, 1, 2
 
@@ -47,7 +49,7 @@ class Failures:
     def observe(self, t: float, true_temps: np.ndarray) -> None:
         """Destroy every working mote whose true temperature at ``t`` exceeds the limit."""
         hot = (true_temps > self.config.destroy_temperature) & (self.fail_time > t)
-        if hot.any():
+        if _nz(hot):
             self.fail_time[hot] = t
             self.cause[hot] = DESTROYED
 
@@ -55,7 +57,7 @@ class Failures:
         """Readings (degC) motes ``ids`` put in their messages, given their true temperatures."""
         out = np.asarray(true_temps, dtype=float).copy()
         mode = self.lie_mode[ids]
-        if mode.any():
+        if _nz(mode):
             v = self.lie_value[ids]
             out = np.where(mode == 1, v, np.where(mode == 2, out + v, out))
         return out

@@ -9,6 +9,8 @@ Links need not be symmetric: ``i -> j`` means j hears i.
 from __future__ import annotations
 
 import numpy as np
+from network.small import every as _every
+from network.small import nz as _nz
 
 #: Up to this many nodes (M + R) a dense (N, N) copy is kept as well: cheaper per batch.
 DENSE_MAX = 2048
@@ -96,7 +98,7 @@ class Links:
         m = self.m
         out = np.zeros(len(s), dtype=bool)
         mm = (s < m) & (r < m)
-        if mm.any():
+        if _nz(mm):
             k = s[mm] * m + r[mm]
             pos = np.minimum(np.searchsorted(self._key, k), max(len(self._key) - 1, 0))
             out[mm] = self._key[pos] == k if len(self._key) else False
@@ -120,7 +122,7 @@ class Links:
             rj = np.concatenate(got) if n else np.zeros(0, np.int64)
             ti = np.repeat(np.arange(n, dtype=np.int64), cnt)
             keep = can_hear[rj]
-            if not keep.all():
+            if not _every(keep):
                 ti, rj = ti[keep], rj[keep]
                 cnt = np.bincount(ti, minlength=n)
             return ti, rj, cnt
@@ -140,7 +142,7 @@ class Links:
             ti = np.insert(ti, at, et)
             rj = np.insert(rj, at, er)
         keep = can_hear[rj]
-        if not keep.all():
+        if not _every(keep):
             ti, rj = ti[keep], rj[keep]
         return ti, rj, np.bincount(ti, minlength=n)
 
@@ -155,7 +157,7 @@ class Links:
         sm = np.flatnonzero(mote)
         if len(sm):
             hit = self.robot_in[:, s[sm]]  # (R, n_mote_senders)
-            if hit.any():
+            if _nz(hit):
                 r, c = np.nonzero(hit.T)  # sender by sender, robots ascending
                 rows.append(sm[r])
                 recv.append(m + c)

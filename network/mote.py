@@ -64,6 +64,9 @@ import numpy as np
 
 from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness_bits, max_missing
 from network.messages import empty_tuples as _empty
+from network.small import every as _every
+from network.small import full as _full
+from network.small import nz as _nz
 
 _NEVER = -1  # evidence epoch meaning "no evidence"
 _COLMAP_MAX = 2048  # up to this many motes a dense (M, M) map finds a pair's column
@@ -230,7 +233,7 @@ class MoteLogic:
         which neighbours remember for the border rule; ``robots`` False: no sender is a robot's mote."""
         m = len(self.nbr)
         robot = senders >= m if robots else None
-        if robots and robot.any():
+        if robots and _nz(robot):
             self._heard_robot[receivers[robot]] = t
             idx = np.zeros(len(senders), dtype=np.int64)
             idx[~robot] = self._col(receivers[~robot], senders[~robot])
@@ -241,7 +244,7 @@ class MoteLogic:
         if own_reading is True:
             self.nb_temp.reshape(-1)[idx] = temps
             self.nb_time.reshape(-1)[idx] = t
-        elif own_reading is not None and own_reading.any():
+        elif own_reading is not None and _nz(own_reading):
             i = idx[own_reading]  # originations come from motes
             self.nb_temp.reshape(-1)[i] = temps[own_reading]
             self.nb_time.reshape(-1)[i] = t
@@ -271,15 +274,15 @@ class MoteLogic:
             if len(rows):
                 r, ids, e = receivers[rows], start[rows] + cols, epochs[rows]
                 e0 = e[0]
-                if (e == e0).all():
+                if _every(e == e0):
                     ev[r, ids] = np.maximum(ev[r, ids], e0)
                 else:
                     np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
-        if quiet_low.any():
+        if _nz(quiet_low):
             np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]),
                           epoch_of(self.cfg, reading_times[quiet_low]).astype(ev.dtype))
         cancel = own & ~quiet_low
-        if cancel.any():
+        if _nz(cancel):
             ev[receivers[cancel], origins[cancel]] = _NEVER
 
     def _rows_heard(self, receivers: np.ndarray, alive: np.ndarray, epochs: np.ndarray) -> None:
@@ -287,7 +290,7 @@ class MoteLogic:
         rows or-reduced per hearer and epoch (epochs ascending, so the latest wins)."""
         ev = self.evidence
         e0 = int(epochs[0])
-        if (epochs == e0).all():
+        if _every(epochs == e0):
             groups = [(e0, receivers, alive)]
         else:
             groups = [(ek, receivers[epochs == ek], alive[epochs == ek]) for ek in np.unique(epochs).tolist()]
@@ -320,11 +323,11 @@ class MoteLogic:
         mis = (was | (child & (miss >= self._report_after))) & ~heard & in_disc
         left = self.report_left[motes]
         new = mis & ~was
-        if new.any():
+        if _nz(new):
             left = np.where(new, report_tries(cfg, depths)[:, None], left)
         listed = mis & (left > 0)
         n_listed = listed.sum(axis=1)
-        some = bool(n_listed.any())
+        some = bool(_nz(n_listed))
         if some:
             for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
                 keep = np.flatnonzero(listed[i])[: self._max_missing]
@@ -341,10 +344,10 @@ class MoteLogic:
             nbr = self.nbr[motes]
             for i in np.flatnonzero(has_missing):
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
-        epoch = np.full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
+        epoch = _full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
         if not self.border_mode:
             flag = np.ones(n, dtype=bool)
-            return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
+            return flag, flag, _full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
         thr = cfg.border_threshold
         fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p
         nb_high = self.nb_temp[motes] >= thr
@@ -364,7 +367,7 @@ class MoteLogic:
         beat = ~flag & (t >= due - 1e-6) & (~low | relay | turned_off)
         kind = np.where(flag, FLAGGED, np.where(beat, np.where(changing & ~relay | turned_off, FLAG_CHANGE, HEARTBEAT),
                                                 FLAG_OFF))
-        if beat.any():
+        if _nz(beat):
             b = np.flatnonzero(beat)
             period = np.where(relay[b], self._relay,
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
@@ -383,7 +386,7 @@ class MoteLogic:
         w = self.bitmap_width
         if w == m:  # every bitmap fits whole: its window is its row
             return np.zeros(n, dtype=np.int64), alive
-        if not n or not alive.any():
+        if not n or not _nz(alive):
             return self._no_bitmaps(n)
         start = np.minimum(np.argmax(alive, axis=1), m - w).astype(np.int64)
         return start, np.take_along_axis(alive, start[:, None] + np.arange(w), axis=1)
@@ -394,7 +397,7 @@ class MoteLogic:
         alive = self.evidence[motes] >= epoch
         alive[np.arange(len(motes)), motes] = False
         rows = alive.any(axis=1)
-        if not rows.any():
+        if not _nz(rows):
             return alive
         m = alive.shape[1]
         bits = liveness_bits(self.cfg.payload_bytes, n_missing)

@@ -70,6 +70,9 @@ from network.messages import delivery as _delivery
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 from network.pickup import HoldStore, nearest_mote, pickup_point
+from network.small import every as _every
+from network.small import full as _full
+from network.small import nz as _nz
 
 OUTSIDE, ANSWERING, BORDER, QUIET, DEAD = 0, 1, 2, 3, 4  # mote_states() values
 #: The name of each mote_states() value, indexed by it (what a video colours and labels).
@@ -246,9 +249,9 @@ class SensorNetwork:
         payload = np.empty(n, dtype=object)
         payload[:] = chunks
         node = self.n_motes + robot
-        b = _batch(np.full(n, node), SHARE, np.full(n, best.id), np.full(n, t), np.zeros(n), np.zeros(n, bool),
-                   np.ones(n, bool), np.full(n, self._rparent[s, robot]), payload, np.zeros(n, np.int64),
-                   np.full(n, self._rdepth[s, robot]), origin=np.full(n, node), width=self._bw)
+        b = _batch(_full(n, node), SHARE, _full(n, best.id), _full(n, t), np.zeros(n), np.zeros(n, bool),
+                   np.ones(n, bool), _full(n, self._rparent[s, robot]), payload, np.zeros(n, np.int64),
+                   _full(n, self._rdepth[s, robot]), origin=_full(n, node), width=self._bw)
         self._slot(_key(t) + self._rd_us)[1].append(b)
         return n
 
@@ -452,13 +455,13 @@ class SensorNetwork:
     def _originate(self, t_o: float, items: list):
         if len(items) == 1:
             q, motes = items[0]
-            qs = np.full(len(motes), q, dtype=np.int64)
+            qs = _full(len(motes), q, dtype=np.int64)
         else:
             motes = np.concatenate([m for _, m in items])
-            qs = np.concatenate([np.full(len(m), q, dtype=np.int64) for q, m in items])
+            qs = np.concatenate([_full(len(m), q, dtype=np.int64) for q, m in items])
         temps = self._read(t_o)
         ok = self._fail[motes] > t_o
-        if not ok.all():
+        if not _every(ok):
             motes, qs = motes[ok], qs[ok]
         if not len(motes):
             return None
@@ -471,17 +474,17 @@ class SensorNetwork:
         in_disc = self._disc[s[:, None], lg.nbr[motes]] & lg.valid[motes]
         flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, self._depth[s, motes])
         n = len(motes)
-        b = _batch(motes, DATA, qs, np.full(n, t_o), readings, flag, fwd, self._parent[s, motes],
+        b = _batch(motes, DATA, qs, _full(n, t_o), readings, flag, fwd, self._parent[s, motes],
                    missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
                    alive=alive, epoch=epoch)
         if self.config.pickup:
             near = fwd & self._near_robot(t_o + self.config.radio_delay, motes)
             b[_D][near] = self.n_motes  # straight to the robot's mote
             own = fwd & ~near & (self._pick[s] == motes)  # a pick-up mote's own answers: kept
-            if own.any():
+            if _nz(own):
                 i = np.flatnonzero(own)
                 rows = tuple(c[i] for c in b)
-                self._hold(motes[i], rows[:_K] + (np.full(len(i), FORWARD, np.int8),) + rows[_K + 1:])
+                self._hold(motes[i], rows[:_K] + (_full(len(i), FORWARD, np.int8),) + rows[_K + 1:])
         return b
 
     def _near_robot(self, t: float, ids: np.ndarray) -> np.ndarray:
@@ -496,7 +499,7 @@ class SensorNetwork:
             i = np.flatnonzero(hq == g)
             h, q = int(holders[i[0]]), int(rows[_Q][i[0]])
             held = tuple(c[i] for c in rows)
-            held = held[:_S] + (np.full(len(i), h, np.int64),) + held[_S + 1:]
+            held = held[:_S] + (_full(len(i), h, np.int64),) + held[_S + 1:]
             self.hold.put(h, float(self._pick_t[q % self._R]) + self.config.pickup_hold, held)
 
     def _hand_on(self, t: float, holders: np.ndarray) -> None:
@@ -516,14 +519,14 @@ class SensorNetwork:
         m = self.n_motes
         sender = b[_S]
         ok = self._fail[sender] > t - self.config.radio_delay  # a mote dead before sending drops it
-        if not ok.all():
+        if not _every(ok):
             b = tuple(c[ok] for c in b)
             sender = b[_S]
             if not len(sender):
                 return
         kind, q = b[_K], b[_Q]
         q0 = int(q[0])
-        one = q0 if (q == q0).all() else None
+        one = q0 if _every(q == q0) else None
         self._count(kind, b[_W], q, one)  # transmissions, by kind and why
         self._tx += np.bincount(sender, minlength=m + self.n_robots)
         links = self._links if self._sparse else self._links.dense()
@@ -536,7 +539,7 @@ class SensorNetwork:
             self._counts[COL_LOST] += lost
         if self.duty is not None and len(rj):
             asleep = ~self.duty.awake(rj, t)
-            if asleep.any():
+            if _nz(asleep):
                 self._wait_for_wake(t, b, ti[asleep], rj[asleep])
                 ti, rj = ti[~asleep], rj[~asleep]
         self._pid += len(sender)
@@ -566,7 +569,7 @@ class SensorNetwork:
         self._add(COL_WAKE, b[_Q][first])
         self._tx += np.bincount(sender[first], minlength=self.n_motes + self.n_robots)
         ok = live & (self._fail[rj] > t) & self._links.has(sender, rj)
-        if not ok.all():
+        if not _every(ok):
             b = tuple(c[ok] for c in b)
             rj = rj[ok]
         if len(rj):
@@ -596,38 +599,38 @@ class SensorNetwork:
         self.logic.heard(rj[mote_rx], np.minimum(snd[mote_rx], m) if multi else snd[mote_rx], t, is_data[mote_rx],
                          b[_T][ti][mote_rx])
         mq = (k == QUERY) & mote_rx
-        if mq.any():
+        if _nz(mq):
             geo = b[_D][ti] >= 0  # on its way to the pick-up mote
-            if self.config.pickup and (mq & geo).any():
+            if self.config.pickup and _nz(mq & geo):
                 self._toward_pickup(t, b, ti[mq & geo], rj[mq & geo])
                 mq &= ~geo
-            if mq.any():
+            if _nz(mq):
                 self._join(t, b, ti[mq], rj[mq])
         if multi:
             rq = (k == QUERY) & to_robot
-            if rq.any():
+            if _nz(rq):
                 self._join_robots(t, b, ti[rq], rj[rq] - m)
         carried = (k == DATA) | (k == FORWARD)
         if self.config.pickup:
             mb = (k == BEACON) & mote_rx
-            if mb.any():
+            if _nz(mb):
                 self._hand_on(t, rj[mb])
         mdat = mote_rx & carried  # data and forwards heard by motes: liveness evidence
-        if mdat.any() and self.logic.border_mode:
+        if _nz(mdat) and self.logic.border_mode:
             di = ti[mdat]
             self.logic.overheard(rj[mdat], b[_O][di], (b[_LS][di], b[_LV][di]), b[_AE][di], b[_RT][di],
                                  ~b[_B][di] & (b[_T][di] < self.config.border_threshold), k[mdat] == DATA)
         md = (carried | (k == SHARE)) & (rj == b[_D][ti])  # addressed: data, forwards and share packets
-        if not md.any():
+        if not _nz(md):
             return
         a, r = ti[md], rj[md]
         at_mote = r < m
-        if at_mote.any():
+        if _nz(at_mote):
             am, rm = a[at_mote], r[at_mote]
             own = kind[am] != SHARE  # a child's own data: the parent takes note (not a robot's share)
             self.logic.addressed(rm[own], sender[am][own], q[am][own])
             f = b[_F][am]
-            if f.any():
+            if _nz(f):
                 am, rm = am[f], rm[f]
                 qa = q[am]
                 nk = np.where(kind[am] == SHARE, SHARE, FORWARD).astype(np.int8)
@@ -638,7 +641,7 @@ class SensorNetwork:
                     near = self._near_robot(t + self._proc, rm)
                     nb[_D][near] = m  # the robot is in range: straight to its mote
                     at_pick = ~near & (self._pick[qa % self._R] == rm)  # the answers' pick-up mote holds them
-                    if at_pick.any():
+                    if _nz(at_pick):
                         self._hold(rm[at_pick], tuple(c[at_pick] for c in nb))
                         nb = tuple(c[~at_pick] for c in nb)
                 if len(nb[0]):
@@ -716,7 +719,7 @@ class SensorNetwork:
         if n_query:
             if mixed:
                 mq = km == QUERY
-                if mq.any():
+                if _nz(mq):
                     self._join(t, b, tm[mq], rm[mq])
             elif len(tm):
                 self._join(t, b, tm, rm)
@@ -732,7 +735,7 @@ class SensorNetwork:
                 self.logic.overheard(dr, b[_O][di], (b[_LS][di], b[_LV][di]), b[_AE][di], b[_RT][di],
                                      ~b[_B][di] & (b[_T][di] < self.config.border_threshold), own)
         md = rj == b[_D][ti]  # addressed: data and forwards (queries go to -1)
-        if not md.any():
+        if not _nz(md):
             return
         a, r = ti[md], rj[md]
         if n_rob:
@@ -743,10 +746,10 @@ class SensorNetwork:
         if len(am):
             self.logic.addressed(rm, sender[am], q[am])
             f = b[_F][am]
-            if f.any():
+            if _nz(f):
                 am, rm = am[f], rm[f]
                 qa = q[am]
-                nb = (rm, np.full(len(am), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
+                nb = (rm, _full(len(am), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
                       b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
                       b[_LV][am], b[_AE][am], b[_LS][am])
                 self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
@@ -760,7 +763,7 @@ class SensorNetwork:
         q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & ~self._joined[slot, r] & self._disc[slot, r] & (t < self._ring_end[slot])
-        if not ok.any():
+        if not _nz(ok):
             return
         q, s, d, r, slot = q[ok], s[ok], d[ok], r[ok], slot[ok]
         order = np.lexsort((self.rng.random(len(q)), d, r, q))  # least depth, ties at random
@@ -783,14 +786,14 @@ class SensorNetwork:
         t_send = t + self._proc
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
-            _batch(r, QUERY, q, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
-                   np.full(n, -1), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
+            _batch(r, QUERY, q, _full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
+                   _full(n, -1), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
         inside = self._disc[q % self._R, r]
         q, r = q[inside], r[inside]
         if not len(q):
             return
         q0 = int(q[0])
-        groups = [(q0, r)] if (q == q0).all() else [(qq, r[q == qq]) for qq in np.unique(q).tolist()]
+        groups = [(q0, r)] if _every(q == q0) else [(qq, r[q == qq]) for qq in np.unique(q).tolist()]
         for qq, motes in groups:
             t_end = self._ring_end[qq % self._R]
             i = 0
@@ -819,7 +822,7 @@ class SensorNetwork:
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & (t < self._ring_end[slot])
         root = ok & (r == target) & ~self._joined[slot, r]
-        if root.any():
+        if _nz(root):
             rq, rr = np.unique(np.stack([q[root], r[root]]), axis=1)
             rs = rq % self._R
             self._joined[rs, rr] = True
@@ -830,14 +833,14 @@ class SensorNetwork:
         pos = np.vstack([self.positions, self._robot_xy[None, :]])
         nearer = np.hypot(*(self.positions[r] - pt).T) < np.hypot(*(pos[snd] - pt).T)
         go = ok & (r != target) & nearer & ~self._geo[slot, r]
-        if not go.any():
+        if not _nz(go):
             return
         gq, gr = np.unique(np.stack([q[go], r[go]]), axis=1)
         self._geo[gq % self._R, gr] = True
         n = len(gr)
         t_send = t + self._proc
         self._slot(_key(t_send) + self._rd_us)[1].append(
-            _batch(gr, QUERY, gq, np.full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
+            _batch(gr, QUERY, gq, _full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
                    self._pick[gq % self._R], _empty(n), np.zeros(n, np.int64), np.zeros(n, np.int64),
                    width=self._bw))
 
@@ -886,12 +889,12 @@ def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth
     """One batch of packets, a tuple of columns (``_S`` .. ``_LS``); ``alive``: (start, window)."""
     n = len(sender)
     start, window = (np.zeros(n, np.int64), np.zeros((n, width), bool)) if alive is None else alive
-    return (np.asarray(sender, np.int64), np.full(n, kind, np.int8), np.asarray(q, np.int64),
+    return (np.asarray(sender, np.int64), _full(n, kind, np.int8), np.asarray(q, np.int64),
             np.asarray(sender if origin is None else origin, np.int64), np.asarray(rtime, float),
             np.asarray(temp, float), np.asarray(border, bool), np.asarray(fwd, bool), np.asarray(dest, np.int64),
             missing, np.asarray(hops, np.int64), np.asarray(depth, np.int64),
-            np.full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8),
-            window, np.full(n, -1, np.int64) if epoch is None else np.asarray(epoch, np.int64), start)
+            _full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8),
+            window, _full(n, -1, np.int64) if epoch is None else np.asarray(epoch, np.int64), start)
 
 
 def _concat(batches: list) -> tuple:

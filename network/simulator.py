@@ -871,17 +871,8 @@ class SensorNetwork:
             return
         if not len(q):
             return
-        lo = int(q.min())
-        if lo == q.max():
-            v = len(q) if weights is None else int(weights.sum())
-            self._qcounts[lo, col] += v
-            self._counts[col] += v
-            return
-        c = np.bincount(q - lo, weights=weights)
-        if weights is not None:
-            c = c.astype(np.int64)
-        self._qcounts[lo: lo + len(c), col] += c
-        self._counts[col] += int(c.sum())
+        np.add.at(self._qcounts[:, col], q, 1 if weights is None else weights)
+        self._counts[col] += len(q) if weights is None else int(weights.sum())
 
 
 def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None, why=None,

@@ -317,36 +317,41 @@ class MoteLogic:
         cfg = self.cfg
         n = len(motes)
         child = self.child_q[motes] >= (queries - self._child_queries)[:, None]
-        heard = self._heard[motes] > self.prev_tick[motes][:, None]
-        miss = np.where(child & ~heard, self.miss[motes] + 1, 0)
+        unheard = self._heard[motes] <= self.prev_tick[motes][:, None]  # not heard since the last period
+        miss = np.where(child & unheard, self.miss[motes] + 1, 0)
         was = self.missing[motes]
-        mis = (was | (child & (miss >= self._report_after))) & ~heard & in_disc
+        mis = (was | (child & (miss >= self._report_after))) & unheard & in_disc
         left = self.report_left[motes]
-        new = mis & ~was
+        new = mis > was  # newly missing
         if _nz(new):
             left = np.where(new, report_tries(cfg, depths)[:, None], left)
         listed = mis & (left > 0)
-        n_listed = listed.sum(axis=1)
-        some = bool(_nz(n_listed))
+        some = bool(_nz(listed))
         if some:
+            n_listed = listed.sum(axis=1)
             for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
                 keep = np.flatnonzero(listed[i])[: self._max_missing]
                 listed[i] = False
                 listed[i, keep] = True
             n_listed = listed.sum(axis=1)
-        self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
+            self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
+        else:
+            n_listed = np.zeros(n, dtype=np.int64)
+            self.report_left[motes] = np.where(mis, left, 0)
         self.miss[motes] = miss
         self.missing[motes] = mis
         self.prev_tick[motes] = t
-        has_missing = n_listed > 0
         missing = _empty(n)
         if some:
+            has_missing = n_listed > 0
             nbr = self.nbr[motes]
             for i in np.flatnonzero(has_missing):
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
+        else:
+            has_missing = False
         epoch = _full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
         if not self.border_mode:
-            flag = np.ones(n, dtype=bool)
+            flag = _full(n, True, bool)
             return flag, flag, _full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
         thr = cfg.border_threshold
         fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p

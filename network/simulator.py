@@ -474,7 +474,7 @@ class SensorNetwork:
         in_disc = self._disc[s[:, None], lg.nbr[motes]] & lg.valid[motes]
         flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, self._depth[s, motes])
         n = len(motes)
-        b = _batch(motes, DATA, qs, _full(n, t_o), readings, flag, fwd, self._parent[s, motes],
+        b = _batch(motes, DATA, qs, _full(n, t_o, float), readings, flag, fwd, self._parent[s, motes],
                    missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
                    alive=alive, epoch=epoch)
         if self.config.pickup:
@@ -786,8 +786,8 @@ class SensorNetwork:
         t_send = t + self._proc
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
-            _batch(r, QUERY, q, _full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
-                   _full(n, -1), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
+            _batch(r, QUERY, q, _full(n, t_send, float), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
+                   _full(n, -1, np.int64), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
         inside = self._disc[q % self._R, r]
         q, r = q[inside], r[inside]
         if not len(q):
@@ -840,7 +840,7 @@ class SensorNetwork:
         n = len(gr)
         t_send = t + self._proc
         self._slot(_key(t_send) + self._rd_us)[1].append(
-            _batch(gr, QUERY, gq, _full(n, t_send), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
+            _batch(gr, QUERY, gq, _full(n, t_send, float), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
                    self._pick[gq % self._R], _empty(n), np.zeros(n, np.int64), np.zeros(n, np.int64),
                    width=self._bw))
 

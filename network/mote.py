@@ -64,6 +64,9 @@ import numpy as np
 
 from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness_bits, max_missing
 from network.messages import empty_tuples as _empty
+from network.small import every as _every
+from network.small import full as _full
+from network.small import nz as _nz
 
 _NEVER = -1  # evidence epoch meaning "no evidence"
 _COLMAP_MAX = 2048  # up to this many motes a dense (M, M) map finds a pair's column
@@ -224,13 +227,13 @@ class MoteLogic:
         return np.searchsorted(self._keys, hearers * (len(self.nbr) + 1) + motes)
 
     def heard(self, receivers: np.ndarray, senders: np.ndarray, t: float,
-              own_reading: np.ndarray | None = None, temps: np.ndarray | None = None) -> None:
+              own_reading: np.ndarray | None = None, temps: np.ndarray | None = None, robots: bool = True) -> None:
         """Motes ``receivers`` heard ``senders`` at ``t`` (ids >= M: a robot's mote);
-        ``own_reading`` marks originations (the sender's own reading ``temps``), which neighbours
-        remember for the border rule."""
+        ``own_reading`` marks originations (the sender's own reading ``temps``; True: all of them),
+        which neighbours remember for the border rule; ``robots`` False: no sender is a robot's mote."""
         m = len(self.nbr)
-        robot = senders >= m
-        if robot.any():
+        robot = senders >= m if robots else None
+        if robots and _nz(robot):
             self._heard_robot[receivers[robot]] = t
             idx = np.zeros(len(senders), dtype=np.int64)
             idx[~robot] = self._col(receivers[~robot], senders[~robot])
@@ -238,7 +241,10 @@ class MoteLogic:
         else:
             idx = self._col(receivers, senders)
             self._heard.reshape(-1)[idx] = t
-        if own_reading is not None and own_reading.any():
+        if own_reading is True:
+            self.nb_temp.reshape(-1)[idx] = temps
+            self.nb_time.reshape(-1)[idx] = t
+        elif own_reading is not None and _nz(own_reading):
             i = idx[own_reading]  # originations come from motes
             self.nb_temp.reshape(-1)[i] = temps[own_reading]
             self.nb_time.reshape(-1)[i] = t
@@ -268,33 +274,38 @@ class MoteLogic:
             if len(rows):
                 r, ids, e = receivers[rows], start[rows] + cols, epochs[rows]
                 e0 = e[0]
-                if (e == e0).all():
+                if _every(e == e0):
                     ev[r, ids] = np.maximum(ev[r, ids], e0)
                 else:
                     np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
-        if quiet_low.any():
+        if _nz(quiet_low):
             np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]),
                           epoch_of(self.cfg, reading_times[quiet_low]).astype(ev.dtype))
         cancel = own & ~quiet_low
-        if cancel.any():
+        if _nz(cancel):
             ev[receivers[cancel], origins[cancel]] = _NEVER
 
     def _rows_heard(self, receivers: np.ndarray, alive: np.ndarray, epochs: np.ndarray) -> None:
-        """Evidence from whole (n, M) bitmaps ``alive`` heard by ``receivers`` in ``epochs``."""
+        """Evidence from whole (n, M) bitmaps ``alive`` heard by ``receivers`` in ``epochs``: the
+        rows or-reduced per hearer and epoch (epochs ascending, so the latest wins)."""
         ev = self.evidence
-        listed = alive.any(axis=1)
-        if not listed.any():
-            return
-        r, lv, e = receivers[listed], alive[listed], epochs[listed]
-        for ek in np.unique(e).tolist():
-            sel = e == ek
-            rr, ll = r[sel], lv[sel]
+        e0 = int(epochs[0])
+        if _every(epochs == e0):
+            groups = [(e0, receivers, alive)]
+        else:
+            groups = [(ek, receivers[epochs == ek], alive[epochs == ek]) for ek in np.unique(epochs).tolist()]
+        for ek, rr, ll in groups:
             order = np.argsort(rr, kind="stable")
-            rr, ll = rr[order], ll[order]
-            starts = np.flatnonzero(np.r_[True, rr[1:] != rr[:-1]])
+            rr = rr[order]
+            head = np.empty(len(rr), dtype=bool)  # the first row of each hearer
+            head[0] = True
+            np.not_equal(rr[1:], rr[:-1], out=head[1:])
+            starts = np.flatnonzero(head)
             u = rr[starts]
-            anyl = np.logical_or.reduceat(ll, starts, axis=0)
-            ev[u] = np.where(anyl, np.maximum(ev[u], ek), ev[u])
+            anyl = np.logical_or.reduceat(ll[order], starts, axis=0)
+            evu = ev[u]
+            np.maximum(evu, ek, out=evu, where=anyl)
+            ev[u] = evu
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):
@@ -306,34 +317,42 @@ class MoteLogic:
         cfg = self.cfg
         n = len(motes)
         child = self.child_q[motes] >= (queries - self._child_queries)[:, None]
-        heard = self._heard[motes] > self.prev_tick[motes][:, None]
-        miss = np.where(child & ~heard, self.miss[motes] + 1, 0)
+        unheard = self._heard[motes] <= self.prev_tick[motes][:, None]  # not heard since the last period
+        miss = np.where(child & unheard, self.miss[motes] + 1, 0)
         was = self.missing[motes]
-        mis = (was | (child & (miss >= self._report_after))) & ~heard & in_disc
+        mis = (was | (child & (miss >= self._report_after))) & unheard & in_disc
         left = self.report_left[motes]
-        new = mis & ~was
-        if new.any():
+        new = mis > was  # newly missing
+        if _nz(new):
             left = np.where(new, report_tries(cfg, depths)[:, None], left)
         listed = mis & (left > 0)
-        over = listed.sum(axis=1) > self._max_missing
-        for i in np.flatnonzero(over):  # the packet holds so many ids: the others wait their turn
-            keep = np.flatnonzero(listed[i])[: self._max_missing]
-            listed[i] = False
-            listed[i, keep] = True
-        self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
+        some = bool(_nz(listed))
+        if some:
+            n_listed = listed.sum(axis=1)
+            for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
+                keep = np.flatnonzero(listed[i])[: self._max_missing]
+                listed[i] = False
+                listed[i, keep] = True
+            n_listed = listed.sum(axis=1)
+            self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
+        else:
+            n_listed = np.zeros(n, dtype=np.int64)
+            self.report_left[motes] = np.where(mis, left, 0)
         self.miss[motes] = miss
         self.missing[motes] = mis
         self.prev_tick[motes] = t
-        has_missing = listed.any(axis=1)
         missing = _empty(n)
-        if has_missing.any():
+        if some:
+            has_missing = n_listed > 0
             nbr = self.nbr[motes]
             for i in np.flatnonzero(has_missing):
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
-        epoch = np.full(n, int(epoch_of(cfg, t)), dtype=np.int64)
+        else:
+            has_missing = False
+        epoch = _full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
         if not self.border_mode:
-            flag = np.ones(n, dtype=bool)
-            return flag, flag, np.full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
+            flag = _full(n, True, bool)
+            return flag, flag, _full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
         thr = cfg.border_threshold
         fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p
         nb_high = self.nb_temp[motes] >= thr
@@ -353,13 +372,13 @@ class MoteLogic:
         beat = ~flag & (t >= due - 1e-6) & (~low | relay | turned_off)
         kind = np.where(flag, FLAGGED, np.where(beat, np.where(changing & ~relay | turned_off, FLAG_CHANGE, HEARTBEAT),
                                                 FLAG_OFF))
-        if beat.any():
+        if _nz(beat):
             b = np.flatnonzero(beat)
             period = np.where(relay[b], self._relay,
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
         self.due[motes[flag]] = t  # the first flag-off message after a flagged one goes at once
-        alive = self._window(self._bitmap(motes, int(epoch[0]), listed.sum(axis=1)))
+        alive = self._window(self._bitmap(motes, int(epoch[0]), n_listed))
         return flag, flag | beat, kind.astype(np.int8), missing, alive, epoch
 
     def _no_bitmaps(self, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -372,7 +391,7 @@ class MoteLogic:
         w = self.bitmap_width
         if w == m:  # every bitmap fits whole: its window is its row
             return np.zeros(n, dtype=np.int64), alive
-        if not n or not alive.any():
+        if not n or not _nz(alive):
             return self._no_bitmaps(n)
         start = np.minimum(np.argmax(alive, axis=1), m - w).astype(np.int64)
         return start, np.take_along_axis(alive, start[:, None] + np.arange(w), axis=1)
@@ -383,7 +402,7 @@ class MoteLogic:
         alive = self.evidence[motes] >= epoch
         alive[np.arange(len(motes)), motes] = False
         rows = alive.any(axis=1)
-        if not rows.any():
+        if not _nz(rows):
             return alive
         m = alive.shape[1]
         bits = liveness_bits(self.cfg.payload_bytes, n_missing)

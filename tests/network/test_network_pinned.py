@@ -29,8 +29,10 @@ def burning(t):
     return np.where(HOT, 20.0 + 3.0 * t, 20.0)  # the east half passes 250 degC at ~77 s
 
 
-def run(field, seed=3, **cfg):
+def run(field, seed=3, general=False, **cfg):
     net = SensorNetwork(GRID, field, NetworkConfig(**cfg), np.random.default_rng(seed))
+    if general:
+        net._simple = False  # the general receive handler instead of its one-robot fast path
     h = hashlib.sha256()
     xy = np.array([10.0, 10.0])
     for i in range(1, 1201):
@@ -65,3 +67,13 @@ def test_counts_and_deliveries_are_pinned(name):
     assert got_digest == digest
     if cfg["destroy_temperature"] < 1000.0:
         assert (net.failures.fail_time < math.inf).sum() == HOT.sum()  # the east half burnt
+
+
+@pytest.mark.parametrize("name", ["spatiotemporal-global", "border-burning"])
+def test_general_receive_handler_gives_the_fast_paths_messages(name):
+    """One robot without pick-up points takes ``_handle``'s fast path (``_handle_simple``); the
+    general handler, which teams and pick-up points use, must give the same pinned messages."""
+    field, cfg, want, digest = CASES[name]
+    counts, got_digest, _ = run(field, general=True, **cfg)
+    assert tuple(counts[k] for k in KEYS) == want
+    assert got_digest == digest

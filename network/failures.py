@@ -4,7 +4,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from network.small import every as _every
 from network.small import nz as _nz
 
 ALIVE, DESTROYED, BROKEN = 0, 1, 2

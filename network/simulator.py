@@ -190,7 +190,6 @@ class SensorNetwork:
             self._robots_xy[robot] = xy = np.array([x, y])
             if robot == 0:
                 self._robot_xy = xy
-            m, i = self.n_motes, self.n_motes + robot
             self._links.set_robot(robot, self.channel.links_from(xy, self.positions))
             if self.n_robots > 1:
                 others = [j for j in range(self.n_robots) if j != robot and self._robots_xy[j] is not None]

@@ -439,7 +439,6 @@ class SpaceTimeOracle:
         Ties: waiting first (leave as late as the earliest arrival allows, so the robot waits in
         the coolest place it knows, not pressed against a fire), then the move ending nearest
         the goal, then the move's order."""
-        W = self.shape[1]
         A = self.arrival_steps.reshape(len(self.arrival_steps), -1)
         bits = self._safe_bits
         goal = self._goal_mask.ravel()

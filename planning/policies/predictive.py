@@ -284,7 +284,7 @@ class PredictivePlanner:
         (start in collision, goal or start not connected)."""
         if t is None or not math.isfinite(t):
             raise ValueError(f"predictive planner: plan needs the fire time t (s), got {t!r}")
-        pl, c, p = self.paper, self.config, self.policy
+        pl, p = self.paper, self.policy
         xy = np.asarray(from_xy, float).reshape(2)
         radius = None
         if not self.collision.point_free(xy):

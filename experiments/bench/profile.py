@@ -6,7 +6,7 @@
 (the first run loads the fire and the route bound as a fresh worker does; the rest reuse them),
 profiled, beside the episodes' loop time (``Episode.run``) measured in the same runs unprofiled
 (what a run costs on a worker on top of its own loop) and beside MuJoCo alone stepping the same
-simulated time (by wall and by CPU time) (the fire is cached on disk: a new environment adds its fire, ~8 s, and its route
+simulated time after each run (by wall and by CPU time) (the fire is cached on disk: a new environment adds its fire, ~8 s, and its route
 bound, ~1 s, once per sweep). The top lines are printed
 as figures ``<what>_top_cum_<i>`` and ``<what>_top_own_<i>`` ('file:line(function) cumulative s,
 own s, calls'), by cumulative time (without the calls that hold 90 % or more of it all: the
@@ -98,9 +98,16 @@ def run(quick: bool = False) -> dict[str, float | str]:
     Episode.run = timed_run
     try:
         fresh()  # unprofiled: the worker's time per run beside its episodes' loop time
-        w0, c0 = time.perf_counter(), time.process_time()
-        sim_s = sum(runner.execute(j)[0]["result"]["travel_time_s"] for j in jobs)
-        worker, worker_cpu = time.perf_counter() - w0, time.process_time() - c0
+        world = RobotWorld(cfg.run.environment(), timestep=cfg.run.physics_dt)  # MuJoCo alone, same sim time
+        world.set_wheel_speeds(2.0, 2.1)
+        worker = worker_cpu = physics = physics_cpu = 0.0
+        for j in jobs:  # each run, then MuJoCo alone as long: a neighbour's load weighs on both alike
+            w0, c0 = time.perf_counter(), time.process_time()
+            sim_s = runner.execute(j)[0]["result"]["travel_time_s"]
+            worker, worker_cpu = worker + time.perf_counter() - w0, worker_cpu + time.process_time() - c0
+            w0, c0 = time.perf_counter(), time.process_time()
+            world.step(int(round(sim_s / cfg.run.physics_dt)))
+            physics, physics_cpu = physics + time.perf_counter() - w0, physics_cpu + time.process_time() - c0
         fresh()
         prof = cProfile.Profile()
         prof.enable()
@@ -110,11 +117,6 @@ def run(quick: bool = False) -> dict[str, float | str]:
     finally:
         Episode.run = keep_run
     loop = sum(loops[:len(jobs)])
-    world = RobotWorld(cfg.run.environment(), timestep=cfg.run.physics_dt)  # MuJoCo alone, same sim time
-    world.set_wheel_speeds(2.0, 2.1)
-    p0, c0 = time.perf_counter(), time.process_time()
-    world.step(int(round(sim_s / cfg.run.physics_dt)))
-    physics, physics_cpu = time.perf_counter() - p0, time.process_time() - c0
     out["sweep_worker_runs"] = float(len(jobs))
     out["sweep_worker_s_per_run"] = worker / len(jobs)
     out["sweep_episode_loop_s_per_run"] = loop / len(jobs)

@@ -14,7 +14,7 @@ import importlib
 import sys
 
 #: Subcommands in the order ``firenav --help`` lists them.
-COMMANDS = ("demo", "run", "arena", "sweep", "report", "fire", "fds", "tune", "config", "bench")
+COMMANDS = ("demo", "run", "arena", "sweep", "report", "reproduce", "fire", "fds", "tune", "config", "bench")
 
 
 class _Parser(argparse.ArgumentParser):

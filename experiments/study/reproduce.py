@@ -1,0 +1,128 @@
+"""Whether recorded runs reproduce: re-run a seeded sample of a results file's rows from their own
+configs (on Dask, as the sweep ran them) and compare each new result with its row, field by field.
+
+A row records its whole config, so the same code gives the same result bytes; a difference means
+the code changed since the row was written (or the row came from another machine's libraries).
+"""
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from experiments.study.grid import Job
+from experiments.study.results import RESULTS_NAME, load_rows
+
+
+@dataclass
+class Difference:
+    """One result field of one row that came out otherwise on re-running."""
+
+    key: str
+    field: str
+    recorded: object
+    now: object
+
+    @property
+    def gap(self) -> float:
+        """|now - recorded| for numbers (nan otherwise)."""
+        a, b = self.recorded, self.now
+        num = (int, float)
+        if isinstance(a, num) and isinstance(b, num) and not isinstance(a, bool) and not isinstance(b, bool):
+            return abs(float(b) - float(a))
+        return math.nan
+
+
+@dataclass
+class Reproduction:
+    """The outcome: rows in the file, the sampled keys, and every field that differs."""
+
+    source: Path
+    rows: int
+    sampled: list[str]
+    differences: list[Difference] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)  # sampled rows whose re-run failed (software errors)
+
+    @property
+    def differing_rows(self) -> list[str]:
+        return sorted({d.key for d in self.differences})
+
+    @property
+    def ok(self) -> bool:
+        return not self.differences and not self.failed
+
+    def summary(self) -> str:
+        """A few lines: counts, then each differing row's fields (recorded -> now)."""
+        n, bad = len(self.sampled), self.differing_rows
+        head = (f"reproduce: {self.source}: {n} of {self.rows} rows re-run: {n - len(bad) - len(self.failed)} "
+                f"the same, {len(bad)} differ, {len(self.failed)} failed")
+        lines = [head]
+        for key in bad:
+            diffs = [d for d in self.differences if d.key == key]
+            shown = ", ".join(f"{d.field} {d.recorded!r} -> {d.now!r}" for d in diffs[:4])
+            more = f" (+{len(diffs) - 4} more)" if len(diffs) > 4 else ""
+            lines.append(f"  {key}: {shown}{more}")
+        lines.extend(f"  {key}: the re-run failed" for key in self.failed)
+        return "\n".join(lines)
+
+
+def results_path(source: str | Path) -> Path:
+    """``source`` as a results file: a ``.jsonl`` file, or a folder holding ``results.jsonl``."""
+    p = Path(source)
+    path = p / RESULTS_NAME if p.is_dir() else p
+    if not path.is_file():
+        raise ValueError(f"{source}: no results file here (a sweep folder with {RESULTS_NAME}, or a .jsonl file)")
+    return path
+
+
+def sample_rows(rows: list[dict], n: int, seed: int = 0) -> list[dict]:
+    """``n`` of the ok rows (all if fewer), picked by a seeded generator, in the rows' order."""
+    if n < 1:
+        raise ValueError(f"--sample: must be >= 1, got {n}")
+    ok = [r for r in rows if r.get("status") == "ok" and r.get("result") is not None]
+    if len(ok) <= n:
+        return ok
+    pick = np.random.default_rng(np.random.SeedSequence(seed)).choice(len(ok), size=n, replace=False)
+    return [ok[i] for i in sorted(pick.tolist())]
+
+
+def compare(recorded: dict, now: dict, key: str) -> list[Difference]:
+    """The fields of two result dicts that differ (exact: the same code gives the same bytes)."""
+    out = []
+    for name in sorted(set(recorded) | set(now)):
+        a, b = recorded.get(name, "<absent>"), now.get(name, "<absent>")
+        same = a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
+        if not same:
+            out.append(Difference(key, name, a, b))
+    return out
+
+
+def reproduce(source: str | Path, n: int = 10, seed: int = 0, *, workers: int | None = None,
+              scheduler: str | None = None, out: str | Path | None = None, progress: bool = True) -> Reproduction:
+    """Re-run ``n`` sampled rows of ``source`` and compare. The new rows go to ``out`` (a fresh
+    folder; by default a temporary one), never into the source file."""
+    from experiments.study.runner import run_sweep
+
+    path = results_path(source)
+    rows = load_rows(path)
+    picked = sample_rows(rows, n, seed)
+    if not picked:
+        raise ValueError(f"{path}: no finished (ok) rows to re-run")
+    jobs = [Job(r["key"], r["config"], r.get("tags", {})) for r in picked]
+    with tempfile.TemporaryDirectory(prefix="firenav-reproduce-") as tmp:
+        dest = Path(out) if out is not None else Path(tmp)
+        if dest.resolve() == path.parent.resolve():
+            raise ValueError(f"--out: {dest} holds the rows being checked; choose another folder")
+        run_sweep(jobs, dest, workers=workers, scheduler=scheduler, progress=progress)
+        fresh = {r["key"]: r for r in load_rows(dest / RESULTS_NAME)}
+    rep = Reproduction(path, len(rows), [r["key"] for r in picked])
+    for r in picked:
+        new = fresh.get(r["key"])
+        if new is None or new["status"] != "ok":
+            rep.failed.append(r["key"])
+        else:
+            rep.differences.extend(compare(r["result"], new["result"], r["key"]))
+    return rep

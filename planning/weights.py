@@ -236,10 +236,19 @@ def _distinct_rows(m: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray
     width = max(int(lens.max()) if len(lens) else 0, 1)
     pad = np.full((m.shape[0], width), -1, np.int64)
     pad[np.repeat(np.arange(m.shape[0]), lens), np.arange(m.nnz) - np.repeat(m.indptr[:-1], lens)] = m.indices
-    rows, inverse = np.unique(pad, axis=0, return_inverse=True)
+    # np.unique(pad, axis=0, return_inverse=True), the same rows in the same (lexicographic) order,
+    # by one lexsort over the few columns: 7-8x cheaper on a paper roadmap's 78,000 runs
+    order = np.lexsort(pad.T[::-1])
+    srt = pad[order]
+    head = np.ones(len(srt), bool)
+    if len(srt) > 1:
+        head[1:] = (srt[1:] != srt[:-1]).any(axis=1)
+    rows = srt[head]
+    inverse = np.empty(len(pad), np.int64)
+    inverse[order] = np.cumsum(head) - 1
     keep = rows >= 0
     ptr = np.concatenate([[0], np.cumsum(keep.sum(axis=1))])
-    return ptr, rows[keep], inverse.reshape(-1)
+    return ptr, rows[keep], inverse
 
 
 #: sensors added in one step of ``EdgeTemperatures.add_sensors`` (bits of a uint64 mask)

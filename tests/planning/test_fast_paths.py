@@ -72,3 +72,24 @@ def test_ring_memory_groups_readings_per_site_in_reading_order():
     np.testing.assert_array_equal(mem.sites, mem.origin + np.array(order) * mem.spacing)
     np.testing.assert_array_equal(mem.temps, [ref[k][0] for k in order])
     np.testing.assert_array_equal(mem.times, [ref[k][1] for k in order])
+
+
+def test_distinct_rows_equal_numpys_unique_rows():
+    """The covering sets' distinct rows by one lexsort: np.unique(axis=0)'s rows, order and inverse."""
+    import scipy.sparse as sp
+
+    from planning.weights import _distinct_rows
+
+    rng = np.random.default_rng(5)
+    for trial in range(300):
+        n, k = int(rng.integers(0, 60)), int(rng.integers(1, 9))
+        m = sp.csr_matrix((rng.random((n, k)) < rng.uniform(0.05, 0.6)).astype(float))
+        ptr, cols, inverse = _distinct_rows(m)
+        lens = np.diff(m.indptr)
+        pad = np.full((n, max(int(lens.max()) if n else 0, 1)), -1, np.int64)
+        for i in range(n):
+            pad[i, :lens[i]] = np.sort(m.indices[m.indptr[i]:m.indptr[i + 1]])
+        rows, inv = np.unique(pad, axis=0, return_inverse=True)
+        assert np.array_equal(inverse, inv.reshape(-1)), trial
+        assert np.array_equal(ptr, np.concatenate([[0], np.cumsum((rows >= 0).sum(axis=1))])), trial
+        assert np.array_equal(cols, rows[rows >= 0]), trial

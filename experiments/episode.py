@@ -190,13 +190,15 @@ class _Progress:
 class Episode:
     """The parts of one run, wired together; ``run()`` executes it, ``step()`` one control period."""
 
-    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True, roadmap=None, parts=None):
+    def __init__(self, cfg: RunConfig, fire=None, bound: bool = True, roadmap=None, parts=None, world=None):
         """``bound``: ask the oracle (cached per set-up) whether a safe route existed at all, for
         the result's ``cause``; False skips it (``safe_route_existed`` is then None). ``roadmap``:
         the ``Roadmap`` of ``cfg``'s environment and ``cfg.roadmap`` built before (a sweep
         worker's memo, ``experiments.study.runner.worker_roadmap``), else it is built here.
         ``parts``: what a robot of a team shares with the others (``experiments.team.SharedParts``:
-        its body in the team's world, the collision world, the roadmap, its port into the network)."""
+        its body in the team's world, the collision world, the roadmap, its port into the network).
+        ``world``: a fresh ``RobotWorld`` of ``cfg``'s environment at ``run.physics_dt`` (a sweep
+        worker's copy of its memo, ``experiments.study.runner.worker_world``), else it is built here."""
         from planning.oracle import SpaceTimeOracle
         from planning.policies import make_planner
         from planning.roadmap import Roadmap
@@ -215,7 +217,9 @@ class Episode:
         if self.fire.t_end < run.end_time:
             raise ValueError(f"run.end_time: {run.end_time} s is past the fire's end ({self.fire.t_end} s)")
         if parts is None:
-            self.world = RobotWorld(self.env, timestep=run.physics_dt)
+            if world is not None and (world.env != self.env or world.timestep != run.physics_dt or world.time != 0.0):
+                raise ValueError("world: not a fresh world of the run's environment and physics step")
+            self.world = world if world is not None else RobotWorld(self.env, timestep=run.physics_dt)
             self.collision = collision_world(cfg, self.env)
             if roadmap is not None and roadmap.config != cfg.roadmap:
                 raise ValueError("roadmap: built with another roadmap config than the run's")
@@ -603,12 +607,13 @@ def _to_next_wait(path: np.ndarray) -> np.ndarray:
 
 
 def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = False, fire=None,
-                keep: dict | None = None, bound: bool = True, video_views: str = "both", roadmap=None) -> dict:
+                keep: dict | None = None, bound: bool = True, video_views: str = "both", roadmap=None,
+                world=None) -> dict:
     """Run one episode; write result.json and trajectory.npz to ``out_dir`` if given.
 
     ``video``: a path for the run's MP4 (the result then names its ``video_codec``), with
     ``video_views`` ('both', 'overview' or 'chase'). ``keep``, if given, receives the finished
-    ``Episode`` under ``"episode"`` (for pictures). ``bound``, ``roadmap``: see ``Episode``. With
+    ``Episode`` under ``"episode"`` (for pictures). ``bound``, ``roadmap``, ``world``: see ``Episode``. With
     ``run.robots`` > 1 the run is an ``experiments.team.Team`` (result.json only, no video).
     """
     if cfg.run.robots > 1:
@@ -620,7 +625,7 @@ def run_episode(cfg: RunConfig, *, video=None, out_dir=None, progress: bool = Fa
         if out_dir is not None:
             write_atomic(Path(out_dir) / "result.json", dumps(result, indent=2) + "\n")
         return result
-    ep = Episode(cfg, fire=fire, bound=bound, roadmap=roadmap)
+    ep = Episode(cfg, fire=fire, bound=bound, roadmap=roadmap, world=world)
     if keep is not None:
         keep["episode"] = ep
     recorder = None

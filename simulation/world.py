@@ -188,6 +188,19 @@ class RobotWorld:
         #: Radius (m) of the robot's plan-view footprint about its base (see ``footprint_radius``).
         self.footprint_radius = footprint_radius()
 
+    @classmethod
+    def copy_of(cls, world: "RobotWorld") -> "RobotWorld":
+        """A fresh world (at its reset state) of ``world``'s arena and timestep, from a copy of its
+        compiled model: what building it again gives, without the MJCF build and compile
+        (~0.15 s; a sweep worker keeps one per set-up). The MJCF tree is shared: do not edit it."""
+        new = cls.__new__(cls)
+        new.env, new.timestep, new.mjcf_model = world.env, world.timestep, world.mjcf_model
+        new.physics = world.physics.copy(share_model=False)
+        new._bind(ROBOT_PREFIX)
+        new.reset()
+        new.footprint_radius = world.footprint_radius
+        return new
+
     def _bind(self, prefix: str) -> None:
         """Find the robot whose elements carry ``prefix`` in ``self.physics``."""
         m = self.physics.model.ptr

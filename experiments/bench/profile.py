@@ -93,6 +93,7 @@ def run(quick: bool = False) -> dict[str, float | str]:
     def fresh():
         runner._FIRES.clear()
         runner._ROADMAPS.clear()
+        runner._WORLDS.clear()
         bound._MEMO.clear()
 
     Episode.run = timed_run

@@ -84,11 +84,35 @@ def worker_roadmap(cfg: RunConfig):
     return rm
 
 
+_WORLDS: "OrderedDict[str, object]" = OrderedDict()
+#: How many compiled worlds a worker keeps (one per environment and physics step).
+WORLD_MEMO_SIZE = 4
+
+
+def worker_world(cfg: RunConfig):
+    """A fresh ``RobotWorld`` of ``cfg``'s environment: a copy of the one this worker compiled
+    first (small LRU memo of compiled worlds, never stepped themselves)."""
+    from simulation.world import RobotWorld
+
+    env = cfg.run.environment()
+    memo_key = dumps({"env": env.to_dict(), "dt": cfg.run.physics_dt})
+    template = _WORLDS.get(memo_key)
+    if template is None:
+        template = _WORLDS[memo_key] = RobotWorld(env, timestep=cfg.run.physics_dt)
+        while len(_WORLDS) > WORLD_MEMO_SIZE:
+            _WORLDS.popitem(last=False)
+    else:
+        _WORLDS.move_to_end(memo_key)
+    return RobotWorld.copy_of(template)
+
+
 def run_cached(cfg: RunConfig) -> dict:
-    """The default run function: ``run_episode`` with the worker's memoised fire and roadmap."""
+    """The default run function: ``run_episode`` with the worker's memoised fire, roadmap and
+    compiled world (a team run builds its own world)."""
     from experiments.episode import run_episode
 
-    return run_episode(cfg, fire=worker_fire(cfg), roadmap=worker_roadmap(cfg))
+    world = worker_world(cfg) if cfg.run.robots == 1 else None
+    return run_episode(cfg, fire=worker_fire(cfg), roadmap=worker_roadmap(cfg), world=world)
 
 
 def prepare_fire(config: dict) -> str:

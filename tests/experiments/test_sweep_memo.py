@@ -33,3 +33,22 @@ def test_memoised_roadmap_gives_the_same_result_and_must_match():
     other = runner.worker_roadmap(cfg.replace("roadmap", seed=1))
     with pytest.raises(ValueError, match="roadmap"):
         Episode(cfg, fire=fire, roadmap=other)
+
+
+def test_memoised_world_is_a_fresh_copy_that_gives_the_same_run():
+    runner._WORLDS.clear()
+    cfg = arena(strategy="border", query_range=1.5)
+    fire = runner.worker_fire(cfg)
+    w1, w2 = runner.worker_world(cfg), runner.worker_world(cfg)
+    assert len(runner._WORLDS) == 1 and w1.physics is not w2.physics
+    assert w1.physics.model.ptr is not w2.physics.model.ptr  # each run its own model and data
+    w1.set_wheel_speeds(3.0, 3.0)
+    w1.step(50)
+    assert w2.time == 0.0 and w2.pose() == runner.worker_world(cfg).pose()  # stepping one moves no other
+    keep = {}
+    fresh = run_episode(cfg, fire=fire, keep=keep)
+    copied = Episode(cfg, fire=fire, world=w2)
+    assert dumps(copied.run()) == dumps(fresh)
+    assert copied.trajectory.tobytes() == keep["episode"].trajectory.tobytes()
+    with pytest.raises(ValueError, match="world"):
+        Episode(cfg, fire=fire, world=w1)  # stepped: not fresh

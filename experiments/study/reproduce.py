@@ -19,12 +19,18 @@ from experiments.study.results import RESULTS_NAME, load_rows
 
 @dataclass
 class Difference:
-    """One result field of one row that came out otherwise on re-running."""
+    """One result field (dotted path into nested results, e.g. ``messages.sent``) of one row that
+    came out otherwise on re-running; ``recorded`` or ``now`` is ``ABSENT`` for a field only one has."""
 
     key: str
     field: str
     recorded: object
     now: object
+
+    @property
+    def added(self) -> bool:
+        """A field the row does not record (the code has added it since the row was written)."""
+        return self.recorded is ABSENT
 
     @property
     def gap(self) -> float:
@@ -35,10 +41,25 @@ class Difference:
             return abs(float(b) - float(a))
         return math.nan
 
+    def __str__(self) -> str:
+        gap = f" ({self.gap:.3g})" if self.gap == self.gap else ""
+        return f"{self.field} {self.recorded!r} -> {self.now!r}{gap}"
+
+
+class _Absent:
+    def __repr__(self) -> str:
+        return "<absent>"
+
+
+#: The value of a field a result does not hold.
+ABSENT = _Absent()
+
 
 @dataclass
 class Reproduction:
-    """The outcome: rows in the file, the sampled keys, and every field that differs."""
+    """The outcome: rows in the file, the sampled keys, and every field that differs. A row
+    reproduces when every field it records comes out the same (fields added since are listed
+    apart: ``added_fields``)."""
 
     source: Path
     rows: int
@@ -47,25 +68,39 @@ class Reproduction:
     failed: list[str] = field(default_factory=list)  # sampled rows whose re-run failed (software errors)
 
     @property
+    def changed(self) -> list[Difference]:
+        """Differences in fields the rows record (changed values, or fields the code no longer gives)."""
+        return [d for d in self.differences if not d.added]
+
+    @property
     def differing_rows(self) -> list[str]:
-        return sorted({d.key for d in self.differences})
+        return sorted({d.key for d in self.changed})
+
+    @property
+    def added_fields(self) -> list[str]:
+        """Fields the re-runs give that some sampled rows do not record."""
+        return sorted({d.field for d in self.differences if d.added})
 
     @property
     def ok(self) -> bool:
-        return not self.differences and not self.failed
+        return not self.changed and not self.failed
 
     def summary(self) -> str:
-        """A few lines: counts, then each differing row's fields (recorded -> now)."""
+        """A few lines: counts, each differing row's changed fields (recorded -> now), and the
+        fields added since the rows were written."""
         n, bad = len(self.sampled), self.differing_rows
-        head = (f"reproduce: {self.source}: {n} of {self.rows} rows re-run: {n - len(bad) - len(self.failed)} "
-                f"the same, {len(bad)} differ, {len(self.failed)} failed")
-        lines = [head]
+        lines = [f"reproduce: {self.source}: {n} of {self.rows} rows re-run: {n - len(bad) - len(self.failed)} "
+                 f"reproduce every recorded field, {len(bad)} differ, {len(self.failed)} failed"]
         for key in bad:
-            diffs = [d for d in self.differences if d.key == key]
-            shown = ", ".join(f"{d.field} {d.recorded!r} -> {d.now!r}" for d in diffs[:4])
+            diffs = [d for d in self.changed if d.key == key]
             more = f" (+{len(diffs) - 4} more)" if len(diffs) > 4 else ""
-            lines.append(f"  {key}: {shown}{more}")
+            lines.append(f"  {key}: {', '.join(str(d) for d in diffs[:4])}{more}")
         lines.extend(f"  {key}: the re-run failed" for key in self.failed)
+        added = self.added_fields
+        if added:
+            rows = len({d.key for d in self.differences if d.added})
+            shown = ", ".join(added[:8]) + (f" (+{len(added) - 8} more)" if len(added) > 8 else "")
+            lines.append(f"  fields the code gives now that {rows} of the rows do not record (added since): {shown}")
         return "\n".join(lines)
 
 
@@ -89,11 +124,24 @@ def sample_rows(rows: list[dict], n: int, seed: int = 0) -> list[dict]:
     return [ok[i] for i in sorted(pick.tolist())]
 
 
+def _leaves(d: dict, prefix: str = "") -> dict:
+    """Nested dicts as {dotted path: leaf value}."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            out.update(_leaves(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
 def compare(recorded: dict, now: dict, key: str) -> list[Difference]:
-    """The fields of two result dicts that differ (exact: the same code gives the same bytes)."""
+    """The fields (dotted paths into nested dicts) of two results that differ: exact, since the
+    same code gives the same bytes (NaN equals NaN)."""
+    a_all, b_all = _leaves(recorded), _leaves(now)
     out = []
-    for name in sorted(set(recorded) | set(now)):
-        a, b = recorded.get(name, "<absent>"), now.get(name, "<absent>")
+    for name in sorted(set(a_all) | set(b_all)):
+        a, b = a_all.get(name, ABSENT), b_all.get(name, ABSENT)
         same = a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
         if not same:
             out.append(Difference(key, name, a, b))

@@ -125,9 +125,12 @@ def sample_rows(rows: list[dict], n: int, seed: int = 0) -> list[dict]:
 
 
 def _leaves(d: dict, prefix: str = "") -> dict:
-    """Nested dicts as {dotted path: leaf value}."""
+    """Nested dicts and lists of dicts (a team's ``robots``) as {dotted path: leaf value}, list
+    items by index (``robots.1.max_temperature_c``)."""
     out = {}
     for k, v in d.items():
+        if isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            v = {str(i): x for i, x in enumerate(v)}
         if isinstance(v, dict) and v:
             out.update(_leaves(v, f"{prefix}{k}."))
         else:

@@ -53,3 +53,5 @@ def test_compare_is_exact_by_dotted_field_and_names_absent_fields():
                                                         ("m.y", ABSENT, 2)]
     assert abs(d[0].gap - 1e-7) < 1e-12
     assert [x.added for x in d] == [False, False, True, True]
+    team = compare({"robots": [{"t": 1.0}, {"t": 2.0}]}, {"robots": [{"t": 1.0}, {"t": 2.5, "w": 0}]}, "k")
+    assert [(x.field, x.recorded, x.now) for x in team] == [("robots.1.t", 2.0, 2.5), ("robots.1.w", ABSENT, 0)]

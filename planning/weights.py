@@ -69,36 +69,46 @@ def _pair_intervals(a, b, s, r, n: int, e, k, sensor_offset: int):
     sx, sy, rk = s[:, 0].take(k), s[:, 1].take(k), r.take(k)
     rx, ry = ax - sx, ay - sy
     A = dx * dx + dy * dy
+    proj = rx * dx + ry * dy
     # keep pairs whose disc reaches the segment (slack: the pointwise fix-up below decides)
-    tc = np.clip(-(rx * dx + ry * dy) / np.maximum(A, 1e-300), 0.0, 1.0)
+    tc = np.minimum(np.maximum(-proj / np.maximum(A, 1e-300), 0.0), 1.0)
     cx, cy = rx + tc * dx, ry + tc * dy
-    near = np.flatnonzero(cx * cx + cy * cy <= (rk + 1e-6) ** 2)
-    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A = (v.take(near) for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A))
-    B = 2 * (rx * dx + ry * dy)
+    near = (cx * cx + cy * cy <= (rk + 1e-6) ** 2).nonzero()[0]
+    e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A, proj = (
+        v.take(near) for v in (e, k, ax, ay, dx, dy, sx, sy, rx, ry, rk, A, proj))
+    B = 2 * proj
     r2 = rk ** 2
     C = (rx * rx + ry * ry) - r2
-    zero = A <= 1e-24
     disc = B ** 2 - 4 * A * C
     sq = np.sqrt(np.maximum(disc, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t0 = np.where(zero, 0.0, (-B - sq) / (2 * A))
-        t1 = np.where(zero, 1.0, (-B + sq) / (2 * A))
-    t0 = np.where(disc < 0, 2.0, t0)  # no intersection: empty after the fix-up below
-    t1 = np.where(disc < 0, -1.0, t1)
-    first = np.clip(np.ceil(t0 * (n - 1)), 0, n - 1).astype(np.int64)
-    last = np.clip(np.floor(t1 * (n - 1)), 0, n - 1).astype(np.int64)
+    two_a = 2 * A
+    zero = A <= 1e-24
+    live = ~zero
+    t0 = np.zeros(len(A))  # A = 0 (a point): every point is covered or none, as the fix-up decides
+    t1 = np.ones(len(A))
+    np.divide(-B - sq, two_a, out=t0, where=live)
+    np.divide(-B + sq, two_a, out=t1, where=live)
+    miss = disc < 0  # no intersection: empty after the fix-up below
+    t0[miss] = 2.0
+    t1[miss] = -1.0
+    first = np.minimum(np.maximum(np.ceil(t0 * (n - 1)), 0), n - 1).astype(np.int64)
+    last = np.minimum(np.maximum(np.floor(t1 * (n - 1)), 0), n - 1).astype(np.int64)
     # the pointwise rule at first - 1 .. first + 1 and last - 1 .. last + 1 in one go, point i at
     # a + (i / (n - 1)) (b - a) as ``edge_points`` places it (rows outside 0 .. n - 1 go unused)
-    t = np.stack([first - 1, first, first + 1, last - 1, last, last + 1]) / (n - 1)
+    t = (np.concatenate([first, last]).reshape(2, 1, len(first)) + _AROUND).reshape(6, len(first)) / (n - 1)
     cov = (ax + t * dx - sx) ** 2 + (ay + t * dy - sy) ** 2 <= r2
     # make the closed-form ends agree with the pointwise rule (rounding moves them by at most one)
     grow_first = (first > 0) & cov[0]
     grow_last = (last < n - 1) & cov[5]
     ok = (grow_first | cov[1] | cov[2]) & (grow_last | cov[4] | cov[3])  # the rule holds at both new ends
-    first = np.where(grow_first, first - 1, np.where(cov[1], first, first + 1))
-    last = np.where(grow_last, last + 1, np.where(cov[4], last, last - 1))
-    keep = np.flatnonzero(ok & (first <= last))
+    first = first - grow_first + ~(grow_first | cov[1])  # -1 when growing, +1 when the end is not covered
+    last = last + grow_last - ~(grow_last | cov[4])
+    keep = (ok & (first <= last)).nonzero()[0]
     return e.take(keep), k.take(keep) + sensor_offset, first.take(keep), last.take(keep)
+
+
+#: offsets of the points tested around each closed-form end (``_pair_intervals``)
+_AROUND = np.array([-1, 0, 1]).reshape(1, 3, 1)
 
 
 @dataclass

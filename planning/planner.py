@@ -24,9 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planning.collision import CollisionWorld
+from planning.disc_grid import LatticeIndex, PointGrid
 from planning.danger import OnboardMemory, point_temperatures, sensor_values
 from planning.roadmap import Roadmap
 from planning.search import TargetSearch
@@ -128,8 +128,9 @@ class TemperaturePlanner:
         self._to_goal: tuple[np.ndarray, np.ndarray] | None = None  # (cost, next) per node
         self._free_at: tuple[bytes, float | None] | None = None  # start of the cached sweeps
         self._free = np.zeros(len(g.nodes), np.int8)  # 0 unknown, 1 free, 2 blocked from there
-        self._mote_tree = cKDTree(self.motes)
-        self._site_tree: cKDTree | None = None
+        self._mote_grid = PointGrid(self.motes, config.mote_radius * (1 + 1e-9) + 1e-9)
+        self._site_index = LatticeIndex(self.memory.origin, self.memory.spacing,
+                                        config.onboard_radius * (1 + 1e-9) + 1e-9)
 
     # ------------------------------------------------------------- readings
     def update_motes(self, temps, missing, times=None) -> None:
@@ -302,28 +303,14 @@ class TemperaturePlanner:
 
     def _near_pairs(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(point, sensor) index pairs holding every sensor that covers a point (sensor ids as in
-        ``sensors``), from k-d trees over the motes and the remembered sites (slack 1e-9 m); the
-        sites remembered since the site tree was built are tested directly, until they are many."""
-        c = self.config
+        ``sensors``), from grids over the motes and the remembered sites' lattice (reach: the
+        radius plus a slack of 1e-9 m)."""
         n_sites = len(self.memory)
-        if self._site_tree is None or n_sites - self._site_tree.n > max(64, self._site_tree.n // 4):
-            self._site_tree = cKDTree(self.memory.sites)
-        at = cKDTree(points)
-        ii, kk = [], []
-        for tree, radius, offset in ((self._mote_tree, c.mote_radius, 0),
-                                     (self._site_tree, c.onboard_radius, len(self.motes))):
-            if tree.n:
-                found = at.sparse_distance_matrix(tree, radius * (1 + 1e-9) + 1e-9, output_type="ndarray")
-                ii.append(found["i"]), kk.append(found["j"] + offset)
-        n_tree = self._site_tree.n
-        if n_sites > n_tree:  # the newest sites, against every point
-            tail = self.memory.sites[n_tree:]
-            reach = c.onboard_radius * (1 + 1e-9) + 1e-9
-            pts = np.asarray(points, float).reshape(-1, 2)
-            d2 = (pts[:, 0, None] - tail[None, :, 0]) ** 2 + (pts[:, 1, None] - tail[None, :, 1]) ** 2
-            i, j = np.nonzero(d2 <= reach * reach)
-            ii.append(i), kk.append(j + len(self.motes) + n_tree)
-        return np.concatenate(ii or [np.zeros(0, np.int64)]), np.concatenate(kk or [np.zeros(0, np.int64)])
+        if n_sites > self._site_index.n:
+            self._site_index.add(self.memory.sites[self._site_index.n:])
+        im, km = self._mote_grid.pairs(points)
+        i_s, k_s = self._site_index.pairs(points)
+        return np.concatenate([im, i_s]), np.concatenate([km, k_s + len(self.motes)])
 
     def _start_bounds(self, p, ends, sensors) -> np.ndarray:
         """Lower bounds (degC) of the T of the edges p -> ends[i]: the estimate at three of their

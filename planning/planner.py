@@ -313,19 +313,23 @@ class TemperaturePlanner:
         return np.concatenate([im, i_s]), np.concatenate([km, k_s + len(self.motes)])
 
     def _start_bounds(self, p, ends, sensors) -> np.ndarray:
-        """Lower bounds (degC) of the T of the edges p -> ends[i]: the estimate at three of their
-        points (first, middle, last), which the edge's maximum includes (``point_means`` gives
-        the value the edge's run through such a point has)."""
+        """Lower bounds (degC) of the T of the edges p -> ends[i]: the estimate at four of their
+        points (the first, those ending the first and second thirds, the last), which the edge's
+        maximum includes (``point_means`` gives the value the edge's run through such a point
+        has). Four rather than three: the 12 estimated first then hold the winner far more often
+        in a fire (a second round of estimates costs more than the extra points)."""
         c = self.config
         xy, r, value, has = sensors
         n = c.n_points
-        t_mid, t_end = (n // 2 - 1) / (n - 1), (n - 1) / (n - 1)  # as ``coverage_intervals`` places points
         dx, dy = ends[:, 0] - p[0], ends[:, 1] - p[1]
-        pts = np.concatenate([p[None], np.column_stack([p[0] + t_mid * dx, p[1] + t_mid * dy]),
-                              np.column_stack([p[0] + t_end * dx, p[1] + t_end * dy])])
+        pts = [p[None]]
+        for i in (max(n // 3 - 1, 0), max(2 * n // 3 - 1, 0), n - 1):  # 32, 65, 99 of 100
+            t_i = i / (n - 1)  # as ``coverage_intervals`` places points
+            pts.append(np.column_stack([p[0] + t_i * dx, p[1] + t_i * dy]))
+        pts = np.concatenate(pts)
         at = point_means(pts, xy, r, value, has, c.ambient, self._near_pairs(pts))
         m = len(ends)
-        return np.maximum(np.maximum(at[0], at[1:m + 1]), at[m + 1:])
+        return np.maximum(np.maximum(np.maximum(at[0], at[1:m + 1]), at[m + 1:2 * m + 1]), at[2 * m + 1:])
 
     def _start_cache(self, p, radius) -> None:
         """Forget the cached start sweeps unless they were made from this very start and radius."""

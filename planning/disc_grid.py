@@ -11,6 +11,9 @@ import numpy as np
 _SLACK = 1e-6
 #: the site lattice's index grows by at least this many places on every side
 _GROW = 64
+#: at most this many grid cells (motes) or indexed lattice places (sites); beyond, coarser cells
+#: (motes) or a direct test of every site (sites, for a lattice spread far wider than an arena)
+_MAX_CELLS = 1 << 22
 
 
 class PointGrid:
@@ -21,9 +24,11 @@ class PointGrid:
         c = np.asarray(centres, float).reshape(-1, 2)
         if not reach > 0:
             raise ValueError(f"reach must be positive, got {reach}")
-        self.cell = float(reach) * (1 + _SLACK)
-        self.origin = (c.min(axis=0) if len(c) else np.zeros(2)) - self.cell
-        top = (c.max(axis=0) if len(c) else np.zeros(2)) + self.cell
+        lo, hi = (c.min(axis=0), c.max(axis=0)) if len(c) else (np.zeros(2), np.zeros(2))
+        span = hi - lo + 2 * float(reach)
+        self.cell = max(float(reach) * (1 + _SLACK), float(np.sqrt(span[0] * span[1] / _MAX_CELLS)))  # >= reach
+        self.origin = lo - self.cell
+        top = hi + self.cell
         nx, ny = (np.floor((top - self.origin) / self.cell).astype(np.int64) + 1).tolist()
         self.shape = (nx, ny)
         ix, iy = np.floor((c - self.origin) / self.cell).astype(np.int64).T
@@ -72,14 +77,20 @@ class LatticeIndex:
         self._off_i, self._off_j = di[keep], dj[keep]
         self._w = w
         self._off = np.zeros(0, np.int64)  # flat offsets in the index
+        self._reach = float(reach) * (1 + _SLACK)
         self._lo = np.zeros(2, np.int64)
         self._ids = np.full((0, 0), -1, np.int32)
+        self._sites: np.ndarray | None = None  # every site, once the lattice is too wide to index
         self.n = 0
 
     def add(self, sites) -> None:
         """Index the next sites ((K, 2) m, on the lattice)."""
         s = np.asarray(sites, float).reshape(-1, 2)
         if len(s) == 0:
+            return
+        if self._sites is not None:
+            self._sites = np.vstack([self._sites, s])
+            self.n += len(s)
             return
         ij = np.rint((s - self.origin) / self.spacing).astype(np.int64)
         lo, hi = self._lo, self._lo + np.array(self._ids.shape)  # hi exclusive
@@ -89,6 +100,11 @@ class LatticeIndex:
             # misses none of the sites around a point off the index (there are none)
             new_lo = (np.minimum(need_lo, lo) if self._ids.size else need_lo) - _GROW
             new_hi = (np.maximum(need_hi, hi) if self._ids.size else need_hi) + _GROW
+            if np.prod((new_hi - new_lo).astype(float)) > _MAX_CELLS:
+                self._sites = np.vstack([self.sites_so_far(), s])
+                self._ids = np.full((0, 0), -1, np.int32)
+                self.n += len(s)
+                return
             grown = np.full(tuple((new_hi - new_lo).tolist()), -1, np.int32)
             if self._ids.size:
                 a = lo - new_lo
@@ -103,6 +119,10 @@ class LatticeIndex:
         pts = np.asarray(points, float).reshape(-1, 2)
         if self.n == 0 or len(pts) == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        if self._sites is not None:
+            d2 = (pts[:, 0, None] - self._sites[None, :, 0]) ** 2 + (pts[:, 1, None] - self._sites[None, :, 1]) ** 2
+            i, k = (d2 <= self._reach * self._reach).nonzero()
+            return i, k
         near = np.rint((pts - self.origin) / self.spacing) - self._lo
         nx, ny = self._ids.shape
         w = self._w
@@ -111,3 +131,13 @@ class LatticeIndex:
         ids = self._ids.ravel().take(flat[:, None] + self._off[None, :])
         i, j = (ids >= 0).nonzero()
         return i, ids[i, j].astype(np.int64)
+
+    def sites_so_far(self) -> np.ndarray:
+        """(n, 2) m: the indexed sites, by id (from the index)."""
+        ids = self._ids.ravel()
+        at = (ids >= 0).nonzero()[0]
+        out = np.zeros((self.n, 2))
+        if len(at):
+            i, j = np.divmod(at, self._ids.shape[1])
+            out[ids[at]] = self.origin + np.column_stack([i + self._lo[0], j + self._lo[1]]) * self.spacing
+        return out

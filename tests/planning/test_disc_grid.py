@@ -43,3 +43,16 @@ def test_lattice_index_holds_every_site_within_reach_as_sites_arrive():
         pts = np.concatenate([rng.uniform(-80, 140, (100, 2)),
                               mem.sites[rng.integers(0, len(mem), 100)] + np.column_stack([np.cos(ang), np.sin(ang)])])
         assert _within(pts, mem.sites, reach) <= _found(*index.pairs(pts))
+
+
+def test_lattice_index_spread_too_wide_tests_every_site():
+    rng = np.random.default_rng(4)
+    mem = OnboardMemory((0.0, 0.0), 0.5)
+    reach = 1.0 * (1 + 1e-9) + 1e-9
+    index = LatticeIndex(mem.origin, mem.spacing, reach)
+    for step, at in enumerate(([3.0, 4.0], [5000.0, -4000.0], [10.0, 2.0])):
+        mem.add(rng.uniform(-2, 2, (16, 2)) + at, rng.normal(40, 5, 16), float(step))
+        index.add(mem.sites[index.n:])
+        pts = mem.sites[rng.integers(0, len(mem), 100)] + rng.normal(0, 0.8, (100, 2))
+        assert _within(pts, mem.sites, reach) <= _found(*index.pairs(pts))
+    np.testing.assert_array_equal(index._sites, mem.sites)  # the sites kept, as the memory holds them

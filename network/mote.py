@@ -69,6 +69,7 @@ from network.small import full as _full
 from network.small import nz as _nz
 
 _NEVER = -1  # evidence epoch meaning "no evidence"
+_I32_MIN = np.int32(np.iinfo(np.int32).min)
 _COLMAP_MAX = 2048  # up to this many motes a dense (M, M) map finds a pair's column
 
 
@@ -151,6 +152,16 @@ def relay_period(config) -> float:
     """
     room = config.missing_after * config.query_period - config.liveness_epoch - config.query_period - config.hop_delay
     return max(room, 0.0) / float(heartbeat_tries(config, 1))
+
+
+def _or_rows(rows: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """``np.logical_or.reduceat(rows, starts, axis=0)`` for (n, W) bool rows, on their packed bits
+    (64 ids a word when the row's bytes allow): the same result, several times faster."""
+    p = np.packbits(rows, axis=1)
+    if p.shape[1] % 8 == 0:
+        p = p.view(np.uint64)
+    return np.unpackbits(np.bitwise_or.reduceat(p, starts, axis=0).view(np.uint8), axis=1,
+                         count=rows.shape[1]).view(bool)
 
 
 def epoch_of(config, t):
@@ -302,31 +313,35 @@ class MoteLogic:
             np.not_equal(rr[1:], rr[:-1], out=head[1:])
             starts = np.flatnonzero(head)
             u = rr[starts]
-            anyl = np.logical_or.reduceat(ll[order], starts, axis=0)
-            evu = ev[u]
-            np.maximum(evu, ek, out=evu, where=anyl)
+            anyl = _or_rows(ll.take(order, 0), starts)
+            evu = ev.take(u, 0)
+            np.maximum(evu, np.where(anyl, np.int32(ek), _I32_MIN), out=evu)
             ev[u] = evu
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):
         """Data period of ``motes`` at ``t`` s for ``queries``; ``in_disc`` (n, K) bool is whether
-        each mote's neighbours (``nbr[motes]``, padding False) lie in its current query disc,
+        each mote's neighbours (``nbr[motes]``, padding False) lie in its current query disc (or a
+        function giving it, called only when some child may be missing),
         ``depths`` (n,) its hop depth in that query's tree. Returns (border flag, forward, kind:
         FLAGGED / HEARTBEAT / FLAG_CHANGE / FLAG_OFF, missing tuples per mote, liveness bitmaps
         as (start (n,), window (n, ``bitmap_width``) bool): ids ``start + column``, their epoch (n,))."""
         cfg = self.cfg
         n = len(motes)
-        child = self.child_q[motes] >= (queries - self._child_queries)[:, None]
-        unheard = self._heard[motes] <= self.prev_tick[motes][:, None]  # not heard since the last period
-        miss = np.where(child & unheard, self.miss[motes] + 1, 0)
-        was = self.missing[motes]
-        mis = (was | (child & (miss >= self._report_after))) & unheard & in_disc
-        left = self.report_left[motes]
-        new = mis > was  # newly missing
-        if _nz(new):
-            left = np.where(new, report_tries(cfg, depths)[:, None], left)
-        listed = mis & (left > 0)
-        some = bool(_nz(listed))
+        child = self.child_q.take(motes, 0) >= (queries - self._child_queries)[:, None]
+        unheard = self._heard.take(motes, 0) <= self.prev_tick[motes][:, None]  # not heard since the last period
+        miss = np.where(child & unheard, self.miss.take(motes, 0) + 1, 0)
+        was = self.missing.take(motes, 0)
+        mis = (was | (child & (miss >= self._report_after))) & unheard
+        some = False
+        if _nz(mis):  # a child may be missing: only then does the disc matter
+            mis &= in_disc() if callable(in_disc) else in_disc
+            left = self.report_left.take(motes, 0)
+            new = mis > was  # newly missing
+            if _nz(new):
+                left = np.where(new, report_tries(cfg, depths)[:, None], left)
+            listed = mis & (left > 0)
+            some = bool(_nz(listed))
         if some:
             n_listed = listed.sum(axis=1)
             for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
@@ -337,7 +352,7 @@ class MoteLogic:
             self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
         else:
             n_listed = np.zeros(n, dtype=np.int64)
-            self.report_left[motes] = np.where(mis, left, 0)
+            self.report_left[motes] = np.where(mis, left, 0) if _nz(mis) else 0
         self.miss[motes] = miss
         self.missing[motes] = mis
         self.prev_tick[motes] = t
@@ -354,8 +369,8 @@ class MoteLogic:
             flag = _full(n, True, bool)
             return flag, flag, _full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
         thr = cfg.border_threshold
-        fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p
-        nb_high = self.nb_temp[motes] >= thr
+        fresh = self.nb_time.take(motes, 0) >= t - cfg.silence_ticks * cfg.t_p
+        nb_high = self.nb_temp.take(motes, 0) >= thr
         own_high = readings >= thr
         any_high = own_high | (fresh & nb_high).any(axis=1)
         any_low = ~own_high | (fresh & ~nb_high).any(axis=1)
@@ -399,7 +414,7 @@ class MoteLogic:
     def _bitmap(self, motes: np.ndarray, epoch: int, n_missing: np.ndarray) -> np.ndarray:
         """(n, M) bool: the quiet-low motes each of ``motes`` knows alive in ``epoch``, as far as
         its packet has room (see the module docstring)."""
-        alive = self.evidence[motes] >= epoch
+        alive = self.evidence.take(motes, 0) >= epoch
         alive[np.arange(len(motes)), motes] = False
         rows = alive.any(axis=1)
         if not _nz(rows):

@@ -470,7 +470,7 @@ class SensorNetwork:
         readings = self.failures.reported(motes, sensed)
         s = qs % self._R
         lg = self.logic
-        in_disc = self._disc[s[:, None], lg.nbr[motes]] & lg.valid[motes]
+        in_disc = lambda: self._disc[s[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)  # noqa: E731
         flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, self._depth[s, motes])
         n = len(motes)
         b = _batch(motes, DATA, qs, _full(n, t_o, float), readings, flag, fwd, self._parent[s, motes],

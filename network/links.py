@@ -35,11 +35,12 @@ class Links:
         self.robots = np.zeros((self.nr, self.nr), dtype=bool)  # robot a -> robot b
         self._keep = m + self.nr <= DENSE_MAX
         self._dense = None
-        self._rows = None  # small networks: each mote's receivers (motes, then robots' motes), an array each
+        self._rows = None  # small networks: each node's receivers (motes, then robots' motes), an array each
         if self._keep:
             self.dense()
-            self._rows = [self.indices[a:b] for a, b in zip(self.indptr[:-1].tolist(), self.indptr[1:].tolist())]
-            self._mote_rows = list(self._rows)
+            self._mote_rows = [self.indices[a:b] for a, b in zip(self.indptr[:-1].tolist(), self.indptr[1:].tolist())]
+            self._rows = self._mote_rows + [self._robot_row(a) for a in range(self.nr)]
+            self._cnt = np.fromiter(map(len, self._rows), np.int64, len(self._rows))  # the length of each
 
     @classmethod
     def from_dense(cls, links: np.ndarray, n_robots: int) -> "Links":
@@ -57,6 +58,9 @@ class Links:
         for i in changed.tolist() if len(changed) else ():
             extra = self.m + np.flatnonzero(self.robot_in[:, i])
             self._rows[i] = np.r_[self._mote_rows[i], extra] if len(extra) else self._mote_rows[i]
+            self._cnt[i] = len(self._rows[i])
+        if self._rows is not None:
+            self._set_robot_rows([robot])
         if self._keep:
             i = self.m + robot
             self._dense[i, :self.m] = self.robot_out[robot]
@@ -69,10 +73,17 @@ class Links:
         others = np.asarray(others, dtype=np.int64)
         self.robots[a, others] = near
         self.robots[others, a] = near
+        if self._rows is not None:
+            self._set_robot_rows([a] + others.tolist())
         if self._keep:
             self._dense[self.m:, self.m:] = self.robots
         else:
             self._dense = None
+
+    def _set_robot_rows(self, robots) -> None:
+        for a in robots:
+            self._rows[self.m + a] = row = self._robot_row(a)
+            self._cnt[self.m + a] = len(row)
 
     def dense(self) -> np.ndarray:
         """(M + R, M + R) bool: ``[i, j]`` when j hears i (built on demand, kept until a robot moves)."""
@@ -116,9 +127,9 @@ class Links:
         ``np.nonzero(dense[senders] & can_hear)`` gives them, and the links per sender."""
         s = np.asarray(senders, dtype=np.int64)
         if self._rows is not None:  # the senders' rows joined: what the dense matrix's nonzero gives
-            n, m, rows = len(s), self.m, self._rows
-            got = [rows[i] if i < m else self._robot_row(i - m) for i in s.tolist()]
-            cnt = np.fromiter(map(len, got), np.int64, n)
+            n = len(s)
+            got = list(map(self._rows.__getitem__, s.tolist()))
+            cnt = self._cnt[s]
             rj = np.concatenate(got) if n else np.zeros(0, np.int64)
             ti = np.repeat(np.arange(n, dtype=np.int64), cnt)
             keep = can_hear[rj]

@@ -857,7 +857,9 @@ class SensorNetwork:
             self._qcounts[q0, :COL_RX] += c
             self._counts[:COL_RX] += c
             return
-        np.add.at(self._qcounts, (q, col), 1)
+        qc = self._qcounts
+        flat = qc.reshape(-1)  # a view: (query, column) pairs counted with one bincount
+        flat += np.bincount(q * qc.shape[1] + col, minlength=len(flat))
         self._counts += np.bincount(col, minlength=len(COLS))
 
     def _add(self, col: int, q: np.ndarray, weights: np.ndarray | None = None, one=None) -> None:
@@ -870,7 +872,8 @@ class SensorNetwork:
             return
         if not len(q):
             return
-        np.add.at(self._qcounts[:, col], q, 1 if weights is None else weights)
+        c = np.bincount(q, weights, minlength=len(self._qcounts))
+        self._qcounts[:, col] += c if weights is None else c.astype(np.int64)  # whole numbers: exact
         self._counts[col] += len(q) if weights is None else int(weights.sum())
 
 

@@ -58,7 +58,8 @@ def nearest_mote(positions: np.ndarray, xy) -> int:
 
 
 class HoldStore:
-    """Answers held by pick-up motes: per mote a list of (expiry s, packet batch of n rows)."""
+    """Answers held by pick-up motes: per mote a list of (expiry s, packet batch of n rows); a
+    batch is a tuple of arrays whose last has one entry per packet (``network.simulator._batch``)."""
 
     def __init__(self):
         self.held: dict[int, list] = {}
@@ -67,13 +68,13 @@ class HoldStore:
 
     def put(self, mote: int, expiry: float, rows: tuple) -> None:
         self.held.setdefault(int(mote), []).append((float(expiry), rows))
-        self.stored += len(rows[0])
+        self.stored += len(rows[-1])
 
     def take(self, mote: int, t: float) -> list:
         """The batches mote ``mote`` still holds at ``t`` s (removed); expired ones are dropped."""
         items = self.held.pop(int(mote), [])
         live = [rows for e, rows in items if e >= t]
-        self.expired += sum(len(rows[0]) for e, rows in items if e < t)
+        self.expired += sum(len(rows[-1]) for e, rows in items if e < t)
         return live
 
     def holding(self, mote: int) -> bool:
@@ -81,4 +82,4 @@ class HoldStore:
 
     def left(self, t: float = -math.inf) -> int:
         """Answers still held and not expired by ``t`` s."""
-        return sum(len(rows[0]) for items in self.held.values() for e, rows in items if e >= t)
+        return sum(len(rows[-1]) for items in self.held.values() for e, rows in items if e >= t)

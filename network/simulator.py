@@ -80,11 +80,14 @@ MOTE_STATE_NAMES = ("outside", "answering", "border", "quiet", "dead")
 ROOT_PARENT, NO_PARENT = -2, -1  # parents() values
 
 _US = 1_000_000  # clock ticks per second
-# batch columns: sender, kind, query, origin, reading time, reading, border flag, forward bit,
-# destination, missing tuples, hops so far, query depth field, why it travels (FLAGGED .. FLAG_OFF),
-# liveness bitmap (a window (n, W) bool of ids from its start), its epoch (network.mote) and its start
-_S, _K, _Q, _O, _RT, _T, _B, _F, _D, _MS, _H, _DP, _W, _LV, _AE, _LS = range(16)
-_NCOL = 16
+# A batch of n packets is a tuple of four arrays, so that a gather or a join is four calls:
+# (12, n) int64 rows: sender, kind, query, origin, border flag (0/1), forward bit (0/1), destination,
+# hops so far, query depth field, why it travels (FLAGGED .. FLAG_OFF), the liveness bitmap's epoch
+# (network.mote) and its start; (2, n) float rows: reading time, reading; the liveness bitmap (a
+# window (n, W) bool of ids from its start); (n,) object: the missing tuples.
+_S, _K, _Q, _O, _B, _F, _D, _H, _DP, _W, _AE, _LS = range(12)  # rows of b[0]
+_NINT = 12
+_RT, _T = 0, 1  # rows of b[1]
 
 
 def _key(t: float) -> int:
@@ -478,12 +481,13 @@ class SensorNetwork:
                    alive=alive, epoch=epoch)
         if self.config.pickup:
             near = fwd & self._near_robot(t_o + self.config.radio_delay, motes)
-            b[_D][near] = self.n_motes  # straight to the robot's mote
+            b[0][_D][near] = self.n_motes  # straight to the robot's mote
             own = fwd & ~near & (self._pick[s] == motes)  # a pick-up mote's own answers: kept
             if _nz(own):
                 i = np.flatnonzero(own)
-                rows = tuple(c[i] for c in b)
-                self._hold(motes[i], rows[:_K] + (_full(len(i), FORWARD, np.int8),) + rows[_K + 1:])
+                rows = _rows(b, i)
+                rows[0][_K] = FORWARD
+                self._hold(motes[i], rows)
         return b
 
     def _near_robot(self, t: float, ids: np.ndarray) -> np.ndarray:
@@ -493,12 +497,12 @@ class SensorNetwork:
     def _hold(self, holders: np.ndarray, rows: tuple) -> None:
         """Pick-up motes ``holders`` keep answers ``rows`` (the forward packets they will send),
         until the query's pick-up time + ``pickup_hold``."""
-        hq = holders * (len(self.queries) + 1) + rows[_Q]
+        hq = holders * (len(self.queries) + 1) + rows[0][_Q]
         for g in np.unique(hq).tolist():  # one batch per holder and query
             i = np.flatnonzero(hq == g)
-            h, q = int(holders[i[0]]), int(rows[_Q][i[0]])
-            held = tuple(c[i] for c in rows)
-            held = held[:_S] + (_full(len(i), h, np.int64),) + held[_S + 1:]
+            h, q = int(holders[i[0]]), int(rows[0][_Q][i[0]])
+            held = _rows(rows, i)
+            held[0][_S] = h
             self.hold.put(h, float(self._pick_t[q % self._R]) + self.config.pickup_hold, held)
 
     def _hand_on(self, t: float, holders: np.ndarray) -> None:
@@ -511,22 +515,22 @@ class SensorNetwork:
                 out += self.hold.take(h, t)
         if out:
             b = out[0] if len(out) == 1 else _concat(out)
-            b[_D][:] = self.n_motes
+            b[0][_D][:] = self.n_motes
             self._slot(_key(t + self._proc) + self._rd_us)[1].append(b)
 
     def _receive(self, t: float, b: tuple) -> None:
         m = self.n_motes
-        sender = b[_S]
+        sender = b[0][_S]
         ok = self._fail[sender] > t - self.config.radio_delay  # a mote dead before sending drops it
         if not _every(ok):
-            b = tuple(c[ok] for c in b)
-            sender = b[_S]
+            b = _rows(b, np.flatnonzero(ok))
+            sender = b[0][_S]
             if not len(sender):
                 return
-        kind, q = b[_K], b[_Q]
+        kind, q = b[0][_K], b[0][_Q]
         q0 = int(q[0])
         one = q0 if _every(q == q0) else None
-        self._count(kind, b[_W], q, one)  # transmissions, by kind and why
+        self._count(kind, b[0][_W], q, one)  # transmissions, by kind and why
         self._tx += np.bincount(sender, minlength=m + self.n_robots)
         links = self._links if self._sparse else self._links.dense()
         ti, rj, tried = self.channel.receive(links, sender, self._fail > t, self.rng)
@@ -552,7 +556,7 @@ class SensorNetwork:
         keys = np.array([_key(w) for w in wake.tolist()], dtype=np.int64) + self._rd_us
         for kk in np.unique(keys).tolist():
             i = np.flatnonzero(keys == kk)
-            rows = tuple(c[ti[i]] for c in b)
+            rows = _rows(b, ti[i])
             self._slot(kk)[4].append((rows, rj[i], self._pid + ti[i]))
 
     def _receive_woken(self, t: float, woken: list) -> None:
@@ -561,15 +565,15 @@ class SensorNetwork:
         b = _concat([w[0] for w in woken]) if len(woken) > 1 else woken[0][0]
         rj = np.concatenate([w[1] for w in woken])
         pid = np.concatenate([w[2] for w in woken])
-        sender = b[_S]
+        sender = b[0][_S]
         live = self._fail[sender] > t - self.config.radio_delay
         _, first = np.unique(np.where(live, pid, -1), return_index=True)
         first = first[live[first]]
-        self._add(COL_WAKE, b[_Q][first])
+        self._add(COL_WAKE, b[0][_Q][first])
         self._tx += np.bincount(sender[first], minlength=self.n_motes + self.n_robots)
         ok = live & (self._fail[rj] > t) & self._links.has(sender, rj)
         if not _every(ok):
-            b = tuple(c[ok] for c in b)
+            b = _rows(b, np.flatnonzero(ok))
             rj = rj[ok]
         if len(rj):
             self._handle(t, b, np.arange(len(rj)), rj)
@@ -580,7 +584,7 @@ class SensorNetwork:
         if self._simple:
             return self._handle_simple(t, b, ti, rj, one)
         m = self.n_motes
-        sender, kind, q = b[_S], b[_K], b[_Q]
+        sender, kind, q = b[0][_S], b[0][_K], b[0][_Q]
         to_robot = rj >= m
         if one is None:
             qr = q[ti]
@@ -596,10 +600,10 @@ class SensorNetwork:
         is_data = k == DATA
         multi = self.n_robots > 1
         self.logic.heard(rj[mote_rx], np.minimum(snd[mote_rx], m) if multi else snd[mote_rx], t, is_data[mote_rx],
-                         b[_T][ti][mote_rx])
+                         b[1][_T][ti][mote_rx])
         mq = (k == QUERY) & mote_rx
         if _nz(mq):
-            geo = b[_D][ti] >= 0  # on its way to the pick-up mote
+            geo = b[0][_D][ti] >= 0  # on its way to the pick-up mote
             if self.config.pickup and _nz(mq & geo):
                 self._toward_pickup(t, b, ti[mq & geo], rj[mq & geo])
                 mq &= ~geo
@@ -617,9 +621,9 @@ class SensorNetwork:
         mdat = mote_rx & carried  # data and forwards heard by motes: liveness evidence
         if _nz(mdat) and self.logic.border_mode:
             di = ti[mdat]
-            self.logic.overheard(rj[mdat], b[_O][di], (b[_LS][di], b[_LV][di]), b[_AE][di], b[_RT][di],
-                                 ~b[_B][di] & (b[_T][di] < self.config.border_threshold), k[mdat] == DATA)
-        md = (carried | (k == SHARE)) & (rj == b[_D][ti])  # addressed: data, forwards and share packets
+            self.logic.overheard(rj[mdat], b[0][_O][di], (b[0][_LS][di], b[2][di]), b[0][_AE][di], b[1][_RT][di],
+                                 (b[0][_B][di] == 0) & (b[1][_T][di] < self.config.border_threshold), k[mdat] == DATA)
+        md = (carried | (k == SHARE)) & (rj == b[0][_D][ti])  # addressed: data, forwards and share packets
         if not _nz(md):
             return
         a, r = ti[md], rj[md]
@@ -628,26 +632,28 @@ class SensorNetwork:
             am, rm = a[at_mote], r[at_mote]
             own = kind[am] != SHARE  # a child's own data: the parent takes note (not a robot's share)
             self.logic.addressed(rm[own], sender[am][own], q[am][own])
-            f = b[_F][am]
+            f = b[0][_F][am] != 0
             if _nz(f):
-                am, rm = am[f], rm[f]
-                qa = q[am]
-                nk = np.where(kind[am] == SHARE, SHARE, FORWARD).astype(np.int8)
-                nb = (rm, nk, qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
-                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
-                      b[_LV][am], b[_AE][am], b[_LS][am])
+                rm = rm[f]
+                nb = _rows(b, am[f])  # the forwards: a share packet stays one
+                ints = nb[0]
+                qa = ints[_Q]
+                ints[_S] = rm
+                ints[_K] = np.where(ints[_K] == SHARE, SHARE, FORWARD)
+                ints[_D] = self._parent[qa % self._R, rm]
+                ints[_H] += 1
                 if self.config.pickup:
                     near = self._near_robot(t + self._proc, rm)
-                    nb[_D][near] = m  # the robot is in range: straight to its mote
+                    nb[0][_D][near] = m  # the robot is in range: straight to its mote
                     at_pick = ~near & (self._pick[qa % self._R] == rm)  # the answers' pick-up mote holds them
                     if _nz(at_pick):
-                        self._hold(rm[at_pick], tuple(c[at_pick] for c in nb))
-                        nb = tuple(c[~at_pick] for c in nb)
-                if len(nb[0]):
+                        self._hold(rm[at_pick], _rows(nb, np.flatnonzero(at_pick)))
+                        nb = _rows(nb, np.flatnonzero(~at_pick))
+                if _size(nb):
                     self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         keep = ~at_mote
         ar, robots = a[keep], r[keep] - m
-        fw = b[_F][ar]  # the robot's mote hands on to its controller what a mote would forward
+        fw = b[0][_F][ar] != 0  # the robot's mote hands on to its controller what a mote would forward
         ar, robots = ar[fw], robots[fw]
         if len(ar):
             self._to_controller(t, b, ar, robots)
@@ -656,19 +662,19 @@ class SensorNetwork:
         """Packets ``ar`` of ``b``, addressed to robots' motes ``robots`` at ``t``, to be forwarded:
         their controllers get them ``processing_delay`` later."""
         m = self.n_motes
-        kind = b[_K]
         arrival = t + self._proc
         pos = self._xy
         epoch_s = self.config.liveness_epoch
-        ms = b[_MS][ar]
-        lv = b[_LV][ar]
+        ms = b[3].take(ar)
+        lv = b[2].take(ar, 0)
         listed = lv.any(axis=1).tolist() if lv.shape[1] else [False] * len(ar)
+        ints = b[0].take(ar, 1).tolist()
+        floats = b[1].take(ar, 1).tolist()
         queries = self.queries
         pending = self._pending
-        for j, (i, robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
-                ar.tolist(), robots.tolist(), b[_O][ar].tolist(), b[_Q][ar].tolist(), kind[ar].tolist(),
-                b[_T][ar].tolist(), b[_RT][ar].tolist(), b[_B][ar].tolist(), b[_H][ar].tolist(),
-                b[_AE][ar].tolist(), b[_LS][ar].tolist())):
+        for j, (robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
+                robots.tolist(), ints[_O], ints[_Q], ints[_K], floats[_T], floats[_RT], ints[_B], ints[_H],
+                ints[_AE], ints[_LS])):
             if k == SHARE:
                 pending[robot].extend(
                     Delivery(int(mid), pos[mid], float(temp), float(rt), arrival,
@@ -678,8 +684,8 @@ class SensorNetwork:
             qq = queries[qi]
             alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
             since = ae * epoch_s if alive else -math.inf
-            pending[robot].append(_delivery(o, pos[o], temp, rt, arrival, border, ms[j], hops + 1, qi, qq.center,
-                                            qq.radius, alive, since, -1, -1))
+            pending[robot].append(_delivery(o, pos[o], temp, rt, arrival, border == 1, ms[j], hops + 1, qi,
+                                            qq.center, qq.radius, alive, since, -1, -1))
 
     def _handle_simple(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray, one) -> None:
         """``_handle`` with one robot and no pick-up points (the usual run), in fewer numpy calls:
@@ -687,7 +693,7 @@ class SensorNetwork:
         (-1), so whole-batch masks are skipped when a batch holds one kind or the robot's mote
         hears nothing."""
         m = self.n_motes
-        sender, kind, q = b[_S], b[_K], b[_Q]
+        sender, kind, q = b[0][_S], b[0][_K], b[0][_Q]
         rx = np.bincount(rj, minlength=m + 1)
         self._rx += rx
         n_rob = int(rx[m])
@@ -714,7 +720,7 @@ class SensorNetwork:
             tm, rm = ti, rj
         km = kind[tm] if mixed else None
         own = None if not n_data else (km == DATA if mixed else True)  # originations: their sender's reading
-        self.logic.heard(rm, sender[tm], t, own, b[_T][tm] if n_data else None, robots=n_query > 0)
+        self.logic.heard(rm, sender[tm], t, own, b[1][_T][tm] if n_data else None, robots=n_query > 0)
         if n_query:
             if mixed:
                 mq = km == QUERY
@@ -731,9 +737,9 @@ class SensorNetwork:
             else:
                 di, dr, own = tm, rm, n_data > 0
             if len(di):
-                self.logic.overheard(dr, b[_O][di], (b[_LS][di], b[_LV][di]), b[_AE][di], b[_RT][di],
-                                     ~b[_B][di] & (b[_T][di] < self.config.border_threshold), own)
-        md = rj == b[_D][ti]  # addressed: data and forwards (queries go to -1)
+                self.logic.overheard(dr, b[0][_O][di], (b[0][_LS][di], b[2][di]), b[0][_AE][di], b[1][_RT][di],
+                                     (b[0][_B][di] == 0) & (b[1][_T][di] < self.config.border_threshold), own)
+        md = rj == b[0][_D][ti]  # addressed: data and forwards (queries go to -1)
         if not _nz(md):
             return
         a, r = ti[md], rj[md]
@@ -744,22 +750,24 @@ class SensorNetwork:
             am, rm = a, r
         if len(am):
             self.logic.addressed(rm, sender[am], q[am])
-            f = b[_F][am]
+            f = b[0][_F][am] != 0
             if _nz(f):
-                am, rm = am[f], rm[f]
-                qa = q[am]
-                nb = (rm, _full(len(am), FORWARD, np.int8), qa, b[_O][am], b[_RT][am], b[_T][am], b[_B][am],
-                      b[_F][am], self._parent[qa % self._R, rm], b[_MS][am], b[_H][am] + 1, b[_DP][am], b[_W][am],
-                      b[_LV][am], b[_AE][am], b[_LS][am])
+                rm = rm[f]
+                nb = _rows(b, am[f])  # the forwards
+                ints = nb[0]
+                ints[_S] = rm
+                ints[_K] = FORWARD
+                ints[_D] = self._parent[ints[_Q] % self._R, rm]
+                ints[_H] += 1
                 self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         if n_rob:
             ar = a[~at_mote]
-            ar = ar[b[_F][ar]]  # the robot's mote hands on to its controller what a mote would forward
+            ar = ar[b[0][_F][ar] != 0]  # the robot's mote hands on to its controller what a mote would forward
             if len(ar):
                 self._to_controller(t, b, ar, np.zeros(len(ar), np.int64))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
-        q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]
+        q, s, d = b[0][_Q][qti], b[0][_S][qti], b[0][_DP][qti]
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & ~self._joined[slot, r] & self._disc[slot, r] & (t < self._ring_end[slot])
         if not _nz(ok):
@@ -802,7 +810,7 @@ class SensorNetwork:
 
     def _join_robots(self, t: float, b: tuple, qti: np.ndarray, robots: np.ndarray) -> None:
         """Robots' motes that heard another robot's query join its tree as leaves (least depth)."""
-        q, s, d = b[_Q][qti], b[_S][qti], b[_DP][qti]
+        q, s, d = b[0][_Q][qti], b[0][_S][qti], b[0][_DP][qti]
         slot = q % self._R
         roots = np.fromiter((self.queries[i].robot for i in q.tolist()), dtype=np.int64, count=len(q))
         ok = ((roots != robots) & (self._ring_q[slot] == q) & (self._rparent[slot, robots] == NO_PARENT)
@@ -817,7 +825,7 @@ class SensorNetwork:
         """Query packets ``qti`` on their way to their pick-up mote, heard by motes ``r``: the
         pick-up mote becomes the root of the query's tree and floods it; any other mote nearer the
         pick-up point than the sender passes the packet on once (``network.pickup``)."""
-        q, target, snd = b[_Q][qti], b[_D][qti], b[_S][qti]
+        q, target, snd = b[0][_Q][qti], b[0][_D][qti], b[0][_S][qti]
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & (t < self._ring_end[slot])
         root = ok & (r == target) & ~self._joined[slot, r]
@@ -879,19 +887,45 @@ class SensorNetwork:
 
 def _batch(sender, kind, q, rtime, temp, border, fwd, dest, missing, hops, depth, origin=None, why=None,
            alive=None, epoch=None, width=0):
-    """One batch of packets, a tuple of columns (``_S`` .. ``_LS``); ``alive``: (start, window)."""
+    """One batch of packets (see ``_S``); every argument but ``sender``, ``missing`` and ``alive``
+    ((start, window)) may be a scalar, the same for every packet."""
     n = len(sender)
-    start, window = (np.zeros(n, np.int64), np.zeros((n, width), bool)) if alive is None else alive
-    return (np.asarray(sender, np.int64), _full(n, kind, np.int8), np.asarray(q, np.int64),
-            np.asarray(sender if origin is None else origin, np.int64), np.asarray(rtime, float),
-            np.asarray(temp, float), np.asarray(border, bool), np.asarray(fwd, bool), np.asarray(dest, np.int64),
-            missing, np.asarray(hops, np.int64), np.asarray(depth, np.int64),
-            _full(n, FLAGGED, np.int8) if why is None else np.asarray(why, np.int8),
-            window, _full(n, -1, np.int64) if epoch is None else np.asarray(epoch, np.int64), start)
+    ints = np.empty((_NINT, n), np.int64)
+    ints[_S] = sender
+    ints[_K] = kind
+    ints[_Q] = q
+    ints[_O] = sender if origin is None else origin
+    ints[_B] = border
+    ints[_F] = fwd
+    ints[_D] = dest
+    ints[_H] = hops
+    ints[_DP] = depth
+    ints[_W] = FLAGGED if why is None else why
+    ints[_AE] = -1 if epoch is None else epoch
+    if alive is None:
+        ints[_LS] = 0
+        window = np.zeros((n, width), bool)
+    else:
+        ints[_LS], window = alive
+    floats = np.empty((2, n))
+    floats[_RT] = rtime
+    floats[_T] = temp
+    return ints, floats, window, missing
+
+
+def _rows(b: tuple, i: np.ndarray) -> tuple:
+    """Packets ``i`` (int indices) of batch ``b``."""
+    return b[0].take(i, 1), b[1].take(i, 1), b[2].take(i, 0), b[3].take(i)
+
+
+def _size(b: tuple) -> int:
+    return len(b[3])
 
 
 def _concat(batches: list) -> tuple:
-    return tuple(map(np.concatenate, zip(*batches)))
+    ints, floats, windows, missing = zip(*batches)
+    return (np.concatenate(ints, axis=1), np.concatenate(floats, axis=1), np.concatenate(windows),
+            np.concatenate(missing))
 
 
 def _count_columns(several_robots: bool, pickup: bool) -> np.ndarray:

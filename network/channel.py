@@ -66,6 +66,6 @@ class DiskChannel:
         else:
             ti, rj, per_tx = links.receivers(senders, can_hear)
         if self.loss > 0.0 and len(ti):
-            keep = rng.random(len(ti)) >= self.loss
-            return ti[keep], rj[keep], per_tx
+            keep = (rng.random(len(ti)) >= self.loss).nonzero()[0]
+            return ti.take(keep), rj.take(keep), per_tx
         return ti, rj, per_tx

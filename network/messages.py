@@ -50,18 +50,6 @@ class Delivery:
     via: int = -1  # a shared reading: the query whose tree carried it to this robot
 
 
-_DELIVERY_FIELDS = tuple(Delivery.__dataclass_fields__)
-_new_object = object.__new__
-
-
-def delivery(*values) -> Delivery:
-    """``Delivery(*values)`` (every field, in order) without the frozen dataclass's per-field
-    ``__init__`` cost: the same object, for the simulator's thousands of deliveries."""
-    d = _new_object(Delivery)
-    d.__dict__.update(zip(_DELIVERY_FIELDS, values))
-    return d
-
-
 # A data message's payload (bytes): the TinyOS 1.x MICA2 packet carries TOSH_DATA_LENGTH = 29
 # payload bytes (36 on air with the 5-byte header and 2-byte CRC). Header: origin id 2, reading 2
 # (0.1 degC), reading time 2 (0.01 s after the query's issue), query id 2, flags 1 (border flag,

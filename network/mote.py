@@ -325,7 +325,8 @@ class MoteLogic:
         function giving it, called only when some child may be missing),
         ``depths`` (n,) its hop depth in that query's tree. Returns (border flag, forward, kind:
         FLAGGED / HEARTBEAT / FLAG_CHANGE / FLAG_OFF, missing tuples per mote, liveness bitmaps
-        as (start (n,), window (n, ``bitmap_width``) bool): ids ``start + column``, their epoch (n,))."""
+        as (start (n,), window (n, ``bitmap_width``) bool): ids ``start + column``, their epoch (n,));
+        without border-response the same for every mote: (True, True, FLAGGED, missing, None, epoch)."""
         cfg = self.cfg
         n = len(motes)
         child = self.child_q.take(motes, 0) >= (queries - self._child_queries)[:, None]
@@ -364,10 +365,10 @@ class MoteLogic:
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
         else:
             has_missing = False
-        epoch = _full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
-        if not self.border_mode:
-            flag = _full(n, True, bool)
-            return flag, flag, _full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
+        e = math.floor(t / cfg.liveness_epoch + 1e-9)  # epoch_of(cfg, t)
+        if not self.border_mode:  # every message flagged and forwarded, no bitmaps
+            return True, True, FLAGGED, missing, None, e
+        epoch = _full(n, e, dtype=np.int64)
         thr = cfg.border_threshold
         fresh = self.nb_time.take(motes, 0) >= t - cfg.silence_ticks * cfg.t_p
         nb_high = self.nb_temp.take(motes, 0) >= thr
@@ -393,7 +394,7 @@ class MoteLogic:
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
         self.due[motes[flag]] = t  # the first flag-off message after a flagged one goes at once
-        alive = self._window(self._bitmap(motes, int(epoch[0]), n_listed))
+        alive = self._window(self._bitmap(motes, e, n_listed))
         return flag, flag | beat, kind.astype(np.int8), missing, alive, epoch
 
     def _no_bitmaps(self, n: int) -> tuple[np.ndarray, np.ndarray]:

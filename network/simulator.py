@@ -66,7 +66,6 @@ from network.energy import energy_report, mote_energy_j
 from network.messages import (BEACON, COL_BEACON, COL_DATA, COL_DELIVERED, COL_FORWARD, COL_LOST, COL_ROBOT_RX, COL_RX,
                               COL_SHARED, COL_WAKE, COLS, DATA, FLAGGED, FORWARD, QUERY, SHARE, Delivery, MessageCounts,
                               Query, share_capacity)
-from network.messages import delivery as _delivery
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 from network.pickup import HoldStore, nearest_mote, pickup_point
@@ -88,6 +87,9 @@ _US = 1_000_000  # clock ticks per second
 _S, _K, _Q, _O, _B, _F, _D, _H, _DP, _W, _AE, _LS = range(12)  # rows of b[0]
 _NINT = 12
 _RT, _T = 0, 1  # rows of b[1]
+
+
+_new, _set = object.__new__, object.__setattr__
 
 
 def _key(t: float) -> int:
@@ -222,8 +224,13 @@ class SensorNetwork:
         while n < len(pending) and pending[n].arrival_time <= t + 1e-9:
             n += 1
         out, self._pending[robot] = pending[:n], pending[n:]
-        qids = np.fromiter((d.query if d.query >= 0 else d.via for d in out), dtype=np.int64, count=n)
-        self._add(COL_DELIVERED, qids)
+        qids = [d.query if d.query >= 0 else d.via for d in out]
+        q0 = qids[0]
+        if qids.count(q0) == n:  # the usual case: one query's answers
+            self._qcounts[q0, COL_DELIVERED] += n
+            self._counts[COL_DELIVERED] += n
+        else:
+            self._add(COL_DELIVERED, np.array(qids, dtype=np.int64))
         self._ages[robot].extend(d.arrival_time - d.reading_time for d in out if d.shared_by < 0)
         return out
 
@@ -456,11 +463,10 @@ class SensorNetwork:
 
     def _originate(self, t_o: float, items: list):
         if len(items) == 1:
-            q, motes = items[0]
-            qs = _full(len(motes), q, dtype=np.int64)
+            _, motes, qs = items[0]
         else:
-            motes = np.concatenate([m for _, m in items])
-            qs = np.concatenate([_full(len(m), q, dtype=np.int64) for q, m in items])
+            motes = np.concatenate([m for _, m, _ in items])
+            qs = np.concatenate([q for _, _, q in items])
         temps = self._read(t_o)
         ok = self._fail[motes] > t_o
         if not _every(ok):
@@ -476,9 +482,8 @@ class SensorNetwork:
         in_disc = lambda: self._disc[s[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)  # noqa: E731
         flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, self._depth[s, motes])
         n = len(motes)
-        b = _batch(motes, DATA, qs, _full(n, t_o, float), readings, flag, fwd, self._parent[s, motes],
-                   missing, np.zeros(n, np.int64), np.zeros(n, np.int64), origin=motes, why=why,
-                   alive=alive, epoch=epoch)
+        b = _batch(motes, DATA, qs, t_o, readings, flag, fwd, self._parent[s, motes], missing, 0, 0, origin=motes,
+                   why=why, alive=alive, epoch=epoch, width=self._bw)
         if self.config.pickup:
             near = fwd & self._near_robot(t_o + self.config.radio_delay, motes)
             b[0][_D][near] = self.n_motes  # straight to the robot's mote
@@ -675,6 +680,7 @@ class SensorNetwork:
         for j, (robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
                 robots.tolist(), ints[_O], ints[_Q], ints[_K], floats[_T], floats[_RT], ints[_B], ints[_H],
                 ints[_AE], ints[_LS])):
+            append = pending[robot].append
             if k == SHARE:
                 pending[robot].extend(
                     Delivery(int(mid), pos[mid], float(temp), float(rt), arrival,
@@ -684,8 +690,12 @@ class SensorNetwork:
             qq = queries[qi]
             alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
             since = ae * epoch_s if alive else -math.inf
-            pending[robot].append(_delivery(o, pos[o], temp, rt, arrival, border == 1, ms[j], hops + 1, qi,
-                                            qq.center, qq.radius, alive, since, -1, -1))
+            d = _new(Delivery)  # Delivery(...) without the frozen dataclass's per-field __init__ cost
+            _set(d, "__dict__", {"mote_id": o, "position": pos[o], "temperature": temp, "reading_time": rt,
+                                 "arrival_time": arrival, "border": border == 1, "missing": ms[j], "hops": hops + 1,
+                                 "query": qi, "query_center": qq.center, "query_radius": qq.radius, "alive": alive,
+                                 "alive_since": since, "shared_by": -1, "via": -1})
+            append(d)
 
     def _handle_simple(self, t: float, b: tuple, ti: np.ndarray, rj: np.ndarray, one) -> None:
         """``_handle`` with one robot and no pick-up points (the usual run), in fewer numpy calls:
@@ -714,8 +724,8 @@ class SensorNetwork:
         n_query, n_data, n_fwd = np.bincount(kind, minlength=3).tolist()
         mixed = (n_query > 0) + (n_data > 0) + (n_fwd > 0) > 1
         if n_rob:
-            mote = rj < m
-            tm, rm = ti[mote], rj[mote]
+            mote = (rj < m).nonzero()[0]  # indices, then take: cheaper than two boolean gathers
+            tm, rm = ti.take(mote), rj.take(mote)
         else:
             tm, rm = ti, rj
         km = kind[tm] if mixed else None
@@ -742,10 +752,12 @@ class SensorNetwork:
         md = rj == b[0][_D][ti]  # addressed: data and forwards (queries go to -1)
         if not _nz(md):
             return
-        a, r = ti[md], rj[md]
+        md = md.nonzero()[0]
+        a, r = ti.take(md), rj.take(md)
         if n_rob:
             at_mote = r < m
-            am, rm = a[at_mote], r[at_mote]
+            i = at_mote.nonzero()[0]
+            am, rm = a.take(i), r.take(i)
         else:
             am, rm = a, r
         if len(am):
@@ -793,8 +805,7 @@ class SensorNetwork:
         t_send = t + self._proc
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
-            _batch(r, QUERY, q, _full(n, t_send, float), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool),
-                   _full(n, -1, np.int64), _empty(n), np.zeros(n, np.int64), depth, width=self._bw))
+            _batch(r, QUERY, q, t_send, 0.0, False, False, -1, _empty(n), 0, depth, width=self._bw))
         inside = self._disc[q % self._R, r]
         q, r = q[inside], r[inside]
         if not len(q):
@@ -803,9 +814,10 @@ class SensorNetwork:
         groups = [(q0, r)] if _every(q == q0) else [(qq, r[q == qq]) for qq in np.unique(q).tolist()]
         for qq, motes in groups:
             t_end = self._ring_end[qq % self._R]
+            item = (qq, motes, _full(len(motes), qq, np.int64))  # query, motes, the query per mote
             i = 0
             while t_send + i * cfg.t_p < t_end - 1e-6:
-                self._slot(k_send + _key(i * cfg.t_p) + self._rd_us)[0].append((qq, motes))
+                self._slot(k_send + _key(i * cfg.t_p) + self._rd_us)[0].append(item)
                 i += 1
 
     def _join_robots(self, t: float, b: tuple, qti: np.ndarray, robots: np.ndarray) -> None:

@@ -41,6 +41,9 @@ class Links:
             self._mote_rows = [self.indices[a:b] for a, b in zip(self.indptr[:-1].tolist(), self.indptr[1:].tolist())]
             self._rows = self._mote_rows + [self._robot_row(a) for a in range(self.nr)]
             self._cnt = np.fromiter(map(len, self._rows), np.int64, len(self._rows))  # the length of each
+            self._flat = None  # the rows end to end (built on demand, again when a row changes) and
+            self._start = None  # where each starts there
+            self._ar = np.arange(len(self.indices) + 64, dtype=np.int64)  # 0, 1, ... (grown on demand)
 
     @classmethod
     def from_dense(cls, links: np.ndarray, n_robots: int) -> "Links":
@@ -59,6 +62,7 @@ class Links:
             extra = self.m + np.flatnonzero(self.robot_in[:, i])
             self._rows[i] = np.r_[self._mote_rows[i], extra] if len(extra) else self._mote_rows[i]
             self._cnt[i] = len(self._rows[i])
+            self._flat = None
         if self._rows is not None:
             self._set_robot_rows([robot])
         if self._keep:
@@ -82,8 +86,11 @@ class Links:
 
     def _set_robot_rows(self, robots) -> None:
         for a in robots:
-            self._rows[self.m + a] = row = self._robot_row(a)
-            self._cnt[self.m + a] = len(row)
+            row = self._robot_row(a)
+            if not np.array_equal(row, self._rows[self.m + a]):
+                self._rows[self.m + a] = row
+                self._cnt[self.m + a] = len(row)
+                self._flat = None
 
     def dense(self) -> np.ndarray:
         """(M + R, M + R) bool: ``[i, j]`` when j hears i (built on demand, kept until a robot moves)."""
@@ -128,10 +135,20 @@ class Links:
         s = np.asarray(senders, dtype=np.int64)
         if self._rows is not None:  # the senders' rows joined: what the dense matrix's nonzero gives
             n = len(s)
-            got = list(map(self._rows.__getitem__, s.tolist()))
-            cnt = self._cnt[s]
-            rj = np.concatenate(got) if n else np.zeros(0, np.int64)
-            ti = np.repeat(np.arange(n, dtype=np.int64), cnt)
+            if not n:
+                return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
+            if self._flat is None:
+                self._flat = np.concatenate(self._rows)
+                self._start = np.r_[0, np.cumsum(self._cnt)[:-1]].astype(np.int64)
+            cnt = self._cnt.take(s)
+            ends = cnt.cumsum()
+            total = int(ends[-1])
+            if max(total, n) > len(self._ar):
+                self._ar = np.arange(2 * max(total, n), dtype=np.int64)
+            at = np.repeat(self._start.take(s) - (ends - cnt), cnt)  # each receiver's place in the flat rows
+            at += self._ar[:total]
+            rj = self._flat.take(at)
+            ti = np.repeat(self._ar[:n], cnt)
             keep = can_hear[rj]
             if not _every(keep):
                 ti, rj = ti[keep], rj[keep]

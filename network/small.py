@@ -5,7 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
-nz = np.count_nonzero  # truthy exactly when ``a.any()``
+# nz(a): truthy exactly when ``a.any()``; ``np.count_nonzero(a)`` without its Python wrapper (a
+# third of the cost at these sizes)
+try:
+    from numpy._core.multiarray import count_nonzero as nz
+except ImportError:  # pragma: no cover - other numpy layouts
+    nz = np.count_nonzero
 
 
 def every(a: np.ndarray) -> bool:

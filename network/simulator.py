@@ -735,9 +735,9 @@ class SensorNetwork:
             if mixed:
                 mq = km == QUERY
                 if _nz(mq):
-                    self._join(t, b, tm[mq], rm[mq])
+                    self._join(t, b, tm[mq], rm[mq], one)
             elif len(tm):
-                self._join(t, b, tm, rm)
+                self._join(t, b, tm, rm, one)
         if not (n_data or n_fwd):
             return
         if self.logic.border_mode:  # data and forwards heard by motes: liveness evidence
@@ -778,7 +778,12 @@ class SensorNetwork:
             if len(ar):
                 self._to_controller(t, b, ar, np.zeros(len(ar), np.int64))
 
-    def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray) -> None:
+    def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray, one=None) -> None:
+        """Motes ``r`` heard query packets ``qti`` of ``b`` at ``t``: those not yet in the query's
+        tree join it (least depth, ties at random); ``one``: the query of every packet, when they
+        share one (the same draws and result in fewer calls)."""
+        if one is not None:
+            return self._join_one(t, b, qti, r, one)
         q, s, d = b[0][_Q][qti], b[0][_S][qti], b[0][_DP][qti]
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & ~self._joined[slot, r] & self._disc[slot, r] & (t < self._ring_end[slot])
@@ -796,6 +801,28 @@ class SensorNetwork:
         self._parent[slot, r] = s
         self._depth[slot, r] = d + 1
         self._flood_and_answer(t, q, r, d + 1)
+
+    def _join_one(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray, q: int) -> None:
+        slot = q % self._R
+        if self._ring_q[slot] != q or not t < self._ring_end[slot]:
+            return
+        ok = ~self._joined[slot].take(r) & self._disc[slot].take(r)
+        if not _nz(ok):
+            return
+        ok = ok.nonzero()[0]
+        i, r = qti.take(ok), r.take(ok)
+        s, d = b[0][_S].take(i), b[0][_DP].take(i)
+        order = np.lexsort((self.rng.random(len(r)), d, r))  # least depth, ties at random
+        key = r.take(order)
+        head = np.empty(len(key), dtype=bool)  # the first of each mote's run
+        head[0] = True
+        np.not_equal(key[1:], key[:-1], out=head[1:])
+        first = order[head]
+        s, d, r = s.take(first), d.take(first) + 1, r.take(first)
+        self._joined[slot, r] = True
+        self._parent[slot, r] = s
+        self._depth[slot, r] = d
+        self._flood_and_answer(t, _full(len(r), q, np.int64), r, d)
 
     def _flood_and_answer(self, t: float, q: np.ndarray, r: np.ndarray, depth: np.ndarray) -> None:
         """Motes ``r`` joined queries ``q`` at ``t`` at hop ``depth``: they rebroadcast the query

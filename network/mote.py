@@ -330,13 +330,19 @@ class MoteLogic:
         cfg = self.cfg
         n = len(motes)
         child = self.child_q.take(motes, 0) >= (queries - self._child_queries)[:, None]
-        unheard = self._heard.take(motes, 0) <= self.prev_tick[motes][:, None]  # not heard since the last period
+        unheard = self._heard.take(motes, 0) <= self.prev_tick.take(motes)[:, None]  # not heard since the last period
         miss = np.where(child & unheard, self.miss.take(motes, 0) + 1, 0)
         was = self.missing.take(motes, 0)
-        mis = (was | (child & (miss >= self._report_after))) & unheard
+        any_was = _nz(was)
+        if any_was or self._report_after < 1:
+            mis = (was | (child & (miss >= self._report_after))) & unheard
+        else:  # a count that reaches the report (>= 1) is that of an unheard child
+            mis = miss >= self._report_after
         some = False
-        if _nz(mis):  # a child may be missing: only then does the disc matter
+        any_mis = _nz(mis)
+        if any_mis:  # a child may be missing: only then does the disc matter
             mis &= in_disc() if callable(in_disc) else in_disc
+            any_mis = _nz(mis)
             left = self.report_left.take(motes, 0)
             new = mis > was  # newly missing
             if _nz(new):
@@ -353,9 +359,13 @@ class MoteLogic:
             self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
         else:
             n_listed = np.zeros(n, dtype=np.int64)
-            self.report_left[motes] = np.where(mis, left, 0) if _nz(mis) else 0
+            if any_mis:
+                self.report_left[motes] = np.where(mis, left, 0)
+            elif any_was:  # (report_left is nonzero only where missing: otherwise these rows are 0 already)
+                self.report_left[motes] = 0
         self.miss[motes] = miss
-        self.missing[motes] = mis
+        if any_was or any_mis:  # (otherwise these rows are False already)
+            self.missing[motes] = mis
         self.prev_tick[motes] = t
         missing = _empty(n)
         if some:

@@ -311,7 +311,7 @@ class MoteLogic:
             head = np.empty(len(rr), dtype=bool)  # the first row of each hearer
             head[0] = True
             np.not_equal(rr[1:], rr[:-1], out=head[1:])
-            starts = np.flatnonzero(head)
+            starts = head.nonzero()[0]
             u = rr[starts]
             anyl = _or_rows(ll.take(order, 0), starts)
             evu = ev.take(u, 0)
@@ -351,8 +351,8 @@ class MoteLogic:
             some = bool(_nz(listed))
         if some:
             n_listed = listed.sum(axis=1)
-            for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
-                keep = np.flatnonzero(listed[i])[: self._max_missing]
+            for i in (n_listed > self._max_missing).nonzero()[0]:  # the packet holds so many ids: the others wait
+                keep = listed[i].nonzero()[0][: self._max_missing]
                 listed[i] = False
                 listed[i, keep] = True
             n_listed = listed.sum(axis=1)
@@ -371,7 +371,7 @@ class MoteLogic:
         if some:
             has_missing = n_listed > 0
             nbr = self.nbr[motes]
-            for i in np.flatnonzero(has_missing):
+            for i in has_missing.nonzero()[0]:
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
         else:
             has_missing = False
@@ -399,7 +399,7 @@ class MoteLogic:
         kind = np.where(flag, FLAGGED, np.where(beat, np.where(changing & ~relay | turned_off, FLAG_CHANGE, HEARTBEAT),
                                                 FLAG_OFF))
         if _nz(beat):
-            b = np.flatnonzero(beat)
+            b = beat.nonzero()[0]
             period = np.where(relay[b], self._relay,
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
@@ -434,8 +434,8 @@ class MoteLogic:
         bits = liveness_bits(self.cfg.payload_bytes, n_missing)
         lo = np.argmax(alive, axis=1)
         hi = m - 1 - np.argmax(alive[:, ::-1], axis=1)
-        for i in np.flatnonzero(rows & (hi - lo + 1 > bits)):
-            ids = np.flatnonzero(alive[i])
+        for i in (rows & (hi - lo + 1 > bits)).nonzero()[0]:
+            ids = alive[i].nonzero()[0]
             mote = motes[i]
             after = ids[ids >= self.cursor[mote]]
             start = int(after[0]) if len(after) else int(ids[0])

@@ -337,7 +337,7 @@ class SensorNetwork:
         """(M,) int8: OUTSIDE, ANSWERING (spatiotemporal), BORDER / QUIET (border flag), DEAD."""
         active = np.zeros(self.n_motes, dtype=bool)
         live = (self._ring_tr <= t) & (t < self._ring_end)
-        for s in np.flatnonzero(live):
+        for s in live.nonzero()[0]:
             active |= self._joined[s]
         st = np.full(self.n_motes, OUTSIDE, dtype=np.int8)
         if self.config.strategy == "border":
@@ -489,7 +489,7 @@ class SensorNetwork:
             b[0][_D][near] = self.n_motes  # straight to the robot's mote
             own = fwd & ~near & (self._pick[s] == motes)  # a pick-up mote's own answers: kept
             if _nz(own):
-                i = np.flatnonzero(own)
+                i = own.nonzero()[0]
                 rows = _rows(b, i)
                 rows[0][_K] = FORWARD
                 self._hold(motes[i], rows)
@@ -504,7 +504,7 @@ class SensorNetwork:
         until the query's pick-up time + ``pickup_hold``."""
         hq = holders * (len(self.queries) + 1) + rows[0][_Q]
         for g in np.unique(hq).tolist():  # one batch per holder and query
-            i = np.flatnonzero(hq == g)
+            i = (hq == g).nonzero()[0]
             h, q = int(holders[i[0]]), int(rows[0][_Q][i[0]])
             held = _rows(rows, i)
             held[0][_S] = h
@@ -528,7 +528,7 @@ class SensorNetwork:
         sender = b[0][_S]
         ok = self._fail[sender] > t - self.config.radio_delay  # a mote dead before sending drops it
         if not _every(ok):
-            b = _rows(b, np.flatnonzero(ok))
+            b = _rows(b, ok.nonzero()[0])
             sender = b[0][_S]
             if not len(sender):
                 return
@@ -560,7 +560,7 @@ class SensorNetwork:
         wake = self.duty.next_wake(rj, t)
         keys = np.array([_key(w) for w in wake.tolist()], dtype=np.int64) + self._rd_us
         for kk in np.unique(keys).tolist():
-            i = np.flatnonzero(keys == kk)
+            i = (keys == kk).nonzero()[0]
             rows = _rows(b, ti[i])
             self._slot(kk)[4].append((rows, rj[i], self._pid + ti[i]))
 
@@ -578,7 +578,7 @@ class SensorNetwork:
         self._tx += np.bincount(sender[first], minlength=self.n_motes + self.n_robots)
         ok = live & (self._fail[rj] > t) & self._links.has(sender, rj)
         if not _every(ok):
-            b = _rows(b, np.flatnonzero(ok))
+            b = _rows(b, ok.nonzero()[0])
             rj = rj[ok]
         if len(rj):
             self._handle(t, b, np.arange(len(rj)), rj)
@@ -652,8 +652,8 @@ class SensorNetwork:
                     nb[0][_D][near] = m  # the robot is in range: straight to its mote
                     at_pick = ~near & (self._pick[qa % self._R] == rm)  # the answers' pick-up mote holds them
                     if _nz(at_pick):
-                        self._hold(rm[at_pick], _rows(nb, np.flatnonzero(at_pick)))
-                        nb = _rows(nb, np.flatnonzero(~at_pick))
+                        self._hold(rm[at_pick], _rows(nb, at_pick.nonzero()[0]))
+                        nb = _rows(nb, (~at_pick).nonzero()[0])
                 if _size(nb):
                     self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         keep = ~at_mote
@@ -688,7 +688,7 @@ class SensorNetwork:
                     for mid, temp, rt, border in ms[j])
                 continue
             qq = queries[qi]
-            alive = tuple((np.flatnonzero(lv[j]) + ls).tolist()) if listed[j] else ()
+            alive = tuple((lv[j].nonzero()[0] + ls).tolist()) if listed[j] else ()
             since = ae * epoch_s if alive else -math.inf
             d = _new(Delivery)  # Delivery(...) without the frozen dataclass's per-field __init__ cost
             _set(d, "__dict__", {"mote_id": o, "position": pos[o], "temperature": temp, "reading_time": rt,

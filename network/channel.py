@@ -55,12 +55,12 @@ class DiskChannel:
         """Receptions of one batch of simultaneous broadcasts.
 
         ``links`` (N, N) bool or ``network.links.Links``, ``senders`` (n,) node ids, ``can_hear``
-        (N,) bool (alive radios). Returns (tx index into ``senders``, receiver id, links tried
+        (N,) bool (alive radios; None: all). Returns (tx index into ``senders``, receiver id, links tried
         per sender); one uniform draw per link tried, in row-major order, so results depend only
         on the rng state.
         """
         if isinstance(links, np.ndarray):
-            tried = links[senders] & can_hear[None, :]
+            tried = links[senders] if can_hear is None else links[senders] & can_hear[None, :]
             ti, rj = np.nonzero(tried)
             per_tx = tried.sum(axis=1)
         else:

@@ -45,12 +45,14 @@ class Failures:
         self.lie_mode[ids] = 1 if mode == "stuck" else 2
         self.lie_value[ids] = value
 
-    def observe(self, t: float, true_temps: np.ndarray) -> None:
-        """Destroy every working mote whose true temperature at ``t`` exceeds the limit."""
+    def observe(self, t: float, true_temps: np.ndarray) -> bool:
+        """Destroy every working mote whose true temperature at ``t`` exceeds the limit; whether any was."""
         hot = (true_temps > self.config.destroy_temperature) & (self.fail_time > t)
         if _nz(hot):
             self.fail_time[hot] = t
             self.cause[hot] = DESTROYED
+            return True
+        return False
 
     def reported(self, ids: np.ndarray, true_temps: np.ndarray) -> np.ndarray:
         """Readings (degC) motes ``ids`` put in their messages, given their true temperatures."""

@@ -129,7 +129,7 @@ class Links:
         return out
 
     def receivers(self, senders: np.ndarray, can_hear: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every link from ``senders`` (n,) to a node with ``can_hear`` (M + R,): (index into
+        """Every link from ``senders`` (n,) to a node with ``can_hear`` (M + R,; None: every node): (index into
         ``senders``, receiver id) in row-major order (sender by sender, receivers ascending), as
         ``np.nonzero(dense[senders] & can_hear)`` gives them, and the links per sender."""
         s = np.asarray(senders, dtype=np.int64)
@@ -149,6 +149,8 @@ class Links:
             at += self._ar[:total]
             rj = self._flat.take(at)
             ti = np.repeat(self._ar[:n], cnt)
+            if can_hear is None:
+                return ti, rj, cnt
             keep = can_hear[rj]
             if not _every(keep):
                 ti, rj = ti[keep], rj[keep]
@@ -169,8 +171,8 @@ class Links:
             at = ends[et] if len(et) else et
             ti = np.insert(ti, at, et)
             rj = np.insert(rj, at, er)
-        keep = can_hear[rj]
-        if not _every(keep):
+        keep = can_hear[rj] if can_hear is not None else None
+        if keep is not None and not _every(keep):
             ti, rj = ti[keep], rj[keep]
         return ti, rj, np.bincount(ti, minlength=n)
 

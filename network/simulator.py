@@ -139,6 +139,8 @@ class SensorNetwork:
         self._robot_xy = None
         self._robots_xy = [None] * nr  # each robot mote's position (m)
         self._fail = np.append(self.failures.fail_time, [math.inf] * nr)  # view incl. the robots' motes
+        self._alive_until = float(self._fail.min())  # s: before then every radio works
+        self._all_hear = isinstance(self.channel, DiskChannel)  # it takes can_hear None (every radio works)
         hop = config.hop_delay
         self._rd_us = _key(config.radio_delay)
         self._proc = config.processing_delay
@@ -363,6 +365,7 @@ class SensorNetwork:
         """Break motes ``ids`` at time ``t`` s (they neither send nor receive afterwards)."""
         self.failures.break_motes(ids, t)
         self._fail[:self.n_motes] = self.failures.fail_time
+        self._alive_until = float(self._fail.min())
 
     def set_lying(self, ids, mode: str, value: float) -> None:
         """Make motes ``ids`` lie: ``stuck`` at ``value`` degC or ``offset`` by ``value`` degC."""
@@ -456,8 +459,9 @@ class SensorNetwork:
         temps = np.asarray(self.read_temperature(t), dtype=float).reshape(-1)
         if temps.shape != (self.n_motes,):
             raise ValueError(f"read_temperature: expected {self.n_motes} readings, got {temps.shape}")
-        self.failures.observe(t, temps)
-        self._fail[:self.n_motes] = self.failures.fail_time
+        if self.failures.observe(t, temps):
+            self._fail[:self.n_motes] = self.failures.fail_time
+            self._alive_until = float(self._fail.min())
         self._read_cache = (t, temps)
         return temps
 
@@ -468,9 +472,10 @@ class SensorNetwork:
             motes = np.concatenate([m for _, m, _ in items])
             qs = np.concatenate([q for _, _, q in items])
         temps = self._read(t_o)
-        ok = self._fail[motes] > t_o
-        if not _every(ok):
-            motes, qs = motes[ok], qs[ok]
+        if t_o >= self._alive_until:  # (before, every mote works)
+            ok = self._fail[motes] > t_o
+            if not _every(ok):
+                motes, qs = motes[ok], qs[ok]
         if not len(motes):
             return None
         sensed = temps[motes]
@@ -526,19 +531,22 @@ class SensorNetwork:
     def _receive(self, t: float, b: tuple) -> None:
         m = self.n_motes
         sender = b[0][_S]
-        ok = self._fail[sender] > t - self.config.radio_delay  # a mote dead before sending drops it
-        if not _every(ok):
-            b = _rows(b, ok.nonzero()[0])
-            sender = b[0][_S]
-            if not len(sender):
-                return
+        t_sent = t - self.config.radio_delay
+        if t_sent >= self._alive_until:  # (before, every mote works)
+            ok = self._fail[sender] > t_sent  # a mote dead before sending drops it
+            if not _every(ok):
+                b = _rows(b, ok.nonzero()[0])
+                sender = b[0][_S]
+                if not len(sender):
+                    return
         kind, q = b[0][_K], b[0][_Q]
         q0 = int(q[0])
         one = q0 if _every(q == q0) else None
         self._count(kind, b[0][_W], q, one)  # transmissions, by kind and why
         self._tx += np.bincount(sender, minlength=m + self.n_robots)
         links = self._links if self._sparse else self._links.dense()
-        ti, rj, tried = self.channel.receive(links, sender, self._fail > t, self.rng)
+        hear = None if self._all_hear and t < self._alive_until else self._fail > t
+        ti, rj, tried = self.channel.receive(links, sender, hear, self.rng)
         if one is None:
             self._add(COL_LOST, q, weights=tried - np.bincount(ti, minlength=len(sender)))
         else:

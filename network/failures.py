@@ -23,6 +23,7 @@ class Failures:
         self.cause = np.zeros(n_motes, dtype=np.int8)
         self.lie_mode = np.zeros(n_motes, dtype=np.int8)  # 0 truthful, 1 stuck, 2 offset
         self.lie_value = np.zeros(n_motes)
+        self._lying = False  # whether any mote was ever made to lie
         n_break = int(round(config.failure_rate * n_motes))
         if n_break:
             self.break_motes(rng.choice(n_motes, n_break, replace=False), config.failure_time)
@@ -42,6 +43,7 @@ class Failures:
         if mode not in ("stuck", "offset"):
             raise ValueError(f"lie_mode: must be stuck or offset, got {mode!r}")
         ids = np.asarray(ids, dtype=int)
+        self._lying = True
         self.lie_mode[ids] = 1 if mode == "stuck" else 2
         self.lie_value[ids] = value
 
@@ -56,7 +58,9 @@ class Failures:
 
     def reported(self, ids: np.ndarray, true_temps: np.ndarray) -> np.ndarray:
         """Readings (degC) motes ``ids`` put in their messages, given their true temperatures."""
-        out = np.asarray(true_temps, dtype=float).copy()
+        out = np.array(true_temps, dtype=float)  # a copy
+        if not self._lying:
+            return out
         mode = self.lie_mode[ids]
         if _nz(mode):
             v = self.lie_value[ids]

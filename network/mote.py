@@ -241,7 +241,8 @@ class MoteLogic:
               own_reading: np.ndarray | None = None, temps: np.ndarray | None = None, robots: bool = True) -> None:
         """Motes ``receivers`` heard ``senders`` at ``t`` (ids >= M: a robot's mote);
         ``own_reading`` marks originations (the sender's own reading ``temps``; True: all of them),
-        which neighbours remember for the border rule; ``robots`` False: no sender is a robot's mote."""
+        which neighbours remember for the border rule (only under border-response, the one rule that
+        reads them); ``robots`` False: no sender is a robot's mote."""
         m = len(self.nbr)
         robot = senders >= m if robots else None
         if robots and _nz(robot):
@@ -252,6 +253,8 @@ class MoteLogic:
         else:
             idx = self._col(receivers, senders)
             self._heard.reshape(-1)[idx] = t
+        if not self.border_mode:
+            return
         if own_reading is True:
             self.nb_temp.reshape(-1)[idx] = temps
             self.nb_time.reshape(-1)[idx] = t

@@ -672,8 +672,8 @@ class SensorNetwork:
             self._to_controller(t, b, ar, robots)
 
     def _to_controller(self, t: float, b: tuple, ar: np.ndarray, robots: np.ndarray) -> None:
-        """Packets ``ar`` of ``b``, addressed to robots' motes ``robots`` at ``t``, to be forwarded:
-        their controllers get them ``processing_delay`` later."""
+        """Packets ``ar`` of ``b``, addressed to robots' motes ``robots`` (array or list) at ``t``, to be
+        forwarded: their controllers get them ``processing_delay`` later."""
         m = self.n_motes
         arrival = t + self._proc
         pos = self._xy
@@ -686,7 +686,7 @@ class SensorNetwork:
         queries = self.queries
         pending = self._pending
         for j, (robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
-                robots.tolist(), ints[_O], ints[_Q], ints[_K], floats[_T], floats[_RT], ints[_B], ints[_H],
+                robots if isinstance(robots, list) else robots.tolist(), ints[_O], ints[_Q], ints[_K], floats[_T], floats[_RT], ints[_B], ints[_H],
                 ints[_AE], ints[_LS])):
             append = pending[robot].append
             if k == SHARE:
@@ -737,8 +737,11 @@ class SensorNetwork:
         else:
             tm, rm = ti, rj
         km = kind[tm] if mixed else None
-        own = None if not n_data else (km == DATA if mixed else True)  # originations: their sender's reading
-        self.logic.heard(rm, sender[tm], t, own, b[1][_T][tm] if n_data else None, robots=n_query > 0)
+        if n_data and self.logic.border_mode:  # originations: their sender's reading (for the border rule)
+            own, temps = km == DATA if mixed else True, b[1][_T][tm]
+        else:
+            own = temps = None
+        self.logic.heard(rm, sender[tm], t, own, temps, robots=n_query > 0)
         if n_query:
             if mixed:
                 mq = km == QUERY
@@ -784,7 +787,7 @@ class SensorNetwork:
             ar = a[~at_mote]
             ar = ar[b[0][_F][ar] != 0]  # the robot's mote hands on to its controller what a mote would forward
             if len(ar):
-                self._to_controller(t, b, ar, np.zeros(len(ar), np.int64))
+                self._to_controller(t, b, ar, [0] * len(ar))
 
     def _join(self, t: float, b: tuple, qti: np.ndarray, r: np.ndarray, one=None) -> None:
         """Motes ``r`` heard query packets ``qti`` of ``b`` at ``t``: those not yet in the query's

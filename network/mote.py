@@ -66,6 +66,7 @@ from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness
 from network.messages import empty_tuples as _empty
 from network.small import every as _every
 from network.small import full as _full
+from network.small import any_rows as _any_rows
 from network.small import nz as _nz
 
 _NEVER = -1  # evidence epoch meaning "no evidence"
@@ -386,9 +387,9 @@ class MoteLogic:
         fresh = self.nb_time.take(motes, 0) >= t - cfg.silence_ticks * cfg.t_p
         nb_high = self.nb_temp.take(motes, 0) >= thr
         own_high = readings >= thr
-        any_high = own_high | (fresh & nb_high).any(axis=1)
-        any_low = ~own_high | (fresh & ~nb_high).any(axis=1)
-        flag = (any_high & any_low) | ~fresh.any(axis=1) | has_missing | ~self.started[motes]
+        any_high = own_high | _any_rows(fresh & nb_high)
+        any_low = ~own_high | _any_rows(fresh & ~nb_high)
+        flag = (any_high & any_low) | ~_any_rows(fresh) | has_missing | ~self.started[motes]
         self.started[motes] = True
         turned_off = ~flag & self.flag[motes]
         self.off_since[motes[turned_off]] = t
@@ -430,7 +431,7 @@ class MoteLogic:
         its packet has room (see the module docstring)."""
         alive = self.evidence.take(motes, 0) >= epoch
         alive[np.arange(len(motes)), motes] = False
-        rows = alive.any(axis=1)
+        rows = _any_rows(alive)
         if not _nz(rows):
             return alive
         m = alive.shape[1]

@@ -71,6 +71,7 @@ from network.mote import MoteLogic
 from network.pickup import HoldStore, nearest_mote, pickup_point
 from network.small import every as _every
 from network.small import full as _full
+from network.small import any_rows as _any_rows
 from network.small import nz as _nz
 
 OUTSIDE, ANSWERING, BORDER, QUIET, DEAD = 0, 1, 2, 3, 4  # mote_states() values
@@ -680,7 +681,7 @@ class SensorNetwork:
         epoch_s = self.config.liveness_epoch
         ms = b[3].take(ar)
         lv = b[2].take(ar, 0)
-        listed = lv.any(axis=1).tolist() if lv.shape[1] else [False] * len(ar)
+        listed = _any_rows(lv).tolist() if lv.shape[1] else [False] * len(ar)
         ints = b[0].take(ar, 1).tolist()
         floats = b[1].take(ar, 1).tolist()
         queries = self.queries

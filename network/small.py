@@ -23,3 +23,11 @@ def full(n: int, value, dtype=None) -> np.ndarray:
     a = np.empty(n, np.asarray(value).dtype if dtype is None else dtype)
     a.fill(value)
     return a
+
+
+def any_rows(a: np.ndarray) -> np.ndarray:
+    """``a.any(axis=1)`` for a 2-D bool array, without ``ndarray.any``'s Python wrapper."""
+    return _or(a, 1)
+
+
+_or = np.logical_or.reduce

@@ -145,10 +145,10 @@ class Links:
             total = int(ends[-1])
             if max(total, n) > len(self._ar):
                 self._ar = np.arange(2 * max(total, n), dtype=np.int64)
-            at = np.repeat(self._start.take(s) - (ends - cnt), cnt)  # each receiver's place in the flat rows
+            at = (self._start.take(s) - (ends - cnt)).repeat(cnt)  # each receiver's place in the flat rows
             at += self._ar[:total]
             rj = self._flat.take(at)
-            ti = np.repeat(self._ar[:n], cnt)
+            ti = self._ar[:n].repeat(cnt)
             if can_hear is None:
                 return ti, rj, cnt
             keep = can_hear[rj]

@@ -212,6 +212,7 @@ class MoteLogic:
         #: ids a liveness bitmap spans at most (``network.messages.liveness_bits``), at most M; 0
         #: without border-response (no bitmaps)
         self.bitmap_width = min(int(liveness_bits(config.payload_bytes, 0)), m) if self.border_mode else 0
+        self._bits0 = int(liveness_bits(config.payload_bytes, 0))  # ids a bitmap holds beside no missing id
         w = config.query_period
         self._windows = (config.missing_after * w, config.quiet_missing_after * w)  # flag change, quiet
         self._report_after = report_periods(config)
@@ -294,8 +295,14 @@ class MoteLogic:
                 else:
                     np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
         if _nz(quiet_low):
-            np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]),
-                          epoch_of(self.cfg, reading_times[quiet_low]).astype(ev.dtype))
+            i = quiet_low.nonzero()[0]
+            r, o = receivers.take(i), origins.take(i)
+            e = epoch_of(self.cfg, reading_times.take(i)).astype(ev.dtype)
+            e0 = e[0]
+            if _every(e == e0):  # one epoch (the usual case): a pair heard twice gets the same maximum
+                ev[r, o] = np.maximum(ev[r, o], e0)
+            else:
+                np.maximum.at(ev, (r, o), e)
         cancel = own & ~quiet_low
         if _nz(cancel):
             ev[receivers[cancel], origins[cancel]] = _NEVER
@@ -310,7 +317,7 @@ class MoteLogic:
         else:
             groups = [(ek, receivers[epochs == ek], alive[epochs == ek]) for ek in np.unique(epochs).tolist()]
         for ek, rr, ll in groups:
-            order = np.argsort(rr, kind="stable")
+            order = rr.argsort(kind="stable")
             rr = rr[order]
             head = np.empty(len(rr), dtype=bool)  # the first row of each hearer
             head[0] = True
@@ -432,9 +439,9 @@ class MoteLogic:
         alive = self.evidence.take(motes, 0) >= epoch
         alive[np.arange(len(motes)), motes] = False
         rows = _any_rows(alive)
-        if not _nz(rows):
-            return alive
         m = alive.shape[1]
+        if not _nz(rows) or (self._bits0 >= m and not _nz(n_missing)):  # every bitmap fits whole
+            return alive
         bits = liveness_bits(self.cfg.payload_bytes, n_missing)
         lo = np.argmax(alive, axis=1)
         hi = m - 1 - np.argmax(alive[:, ::-1], axis=1)

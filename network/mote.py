@@ -64,9 +64,9 @@ import numpy as np
 
 from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness_bits, max_missing
 from network.messages import empty_tuples as _empty
+from network.small import any_rows as _any_rows
 from network.small import every as _every
 from network.small import full as _full
-from network.small import any_rows as _any_rows
 from network.small import nz as _nz
 
 _NEVER = -1  # evidence epoch meaning "no evidence"

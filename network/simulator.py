@@ -69,9 +69,9 @@ from network.messages import (BEACON, COL_BEACON, COL_DATA, COL_DELIVERED, COL_F
 from network.messages import empty_tuples as _empty
 from network.mote import MoteLogic
 from network.pickup import HoldStore, nearest_mote, pickup_point
+from network.small import any_rows as _any_rows
 from network.small import every as _every
 from network.small import full as _full
-from network.small import any_rows as _any_rows
 from network.small import nz as _nz
 
 OUTSIDE, ANSWERING, BORDER, QUIET, DEAD = 0, 1, 2, 3, 4  # mote_states() values

@@ -25,9 +25,9 @@ def full(n: int, value, dtype=None) -> np.ndarray:
     return a
 
 
+_or = np.logical_or.reduce
+
+
 def any_rows(a: np.ndarray) -> np.ndarray:
     """``a.any(axis=1)`` for a 2-D bool array, without ``ndarray.any``'s Python wrapper."""
     return _or(a, 1)
-
-
-_or = np.logical_or.reduce

@@ -796,7 +796,11 @@ class SensorNetwork:
         share one (the same draws and result in fewer calls)."""
         if one is not None:
             return self._join_one(t, b, qti, r, one)
-        q, s, d = b[0][_Q][qti], b[0][_S][qti], b[0][_DP][qti]
+        q = b[0][_Q].take(qti)
+        q0 = int(q[0]) if len(q) else -1
+        if _every(q == q0):  # the query packets of a batch that also carries older answers
+            return self._join_one(t, b, qti, r, q0)
+        s, d = b[0][_S][qti], b[0][_DP][qti]
         slot = q % self._R
         ok = (self._ring_q[slot] == q) & ~self._joined[slot, r] & self._disc[slot, r] & (t < self._ring_end[slot])
         if not _nz(ok):

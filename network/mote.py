@@ -266,7 +266,8 @@ class MoteLogic:
             self.nb_time.reshape(-1)[i] = t
 
     def addressed(self, parents: np.ndarray, children: np.ndarray, queries: np.ndarray) -> None:
-        """``parents`` received data addressed to them by ``children`` (motes) for ``queries``."""
+        """``parents`` received data addressed to them by ``children`` (motes) for ``queries`` (or one
+        query id for all)."""
         i = self._col(parents, children)
         cq = self.child_q.reshape(-1)
         cq[i] = np.maximum(cq[i], queries)

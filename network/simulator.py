@@ -467,11 +467,14 @@ class SensorNetwork:
         return temps
 
     def _originate(self, t_o: float, items: list):
+        q1 = items[0][0]  # the query of every item, or None
         if len(items) == 1:
             _, motes, qs = items[0]
         else:
             motes = np.concatenate([m for _, m, _ in items])
             qs = np.concatenate([q for _, _, q in items])
+            if any(it[0] != q1 for it in items):
+                q1 = None
         temps = self._read(t_o)
         if t_o >= self._alive_until:  # (before, every mote works)
             ok = self._fail[motes] > t_o
@@ -483,17 +486,21 @@ class SensorNetwork:
         if self._noise is not None:
             sensed = sensed + self._noise.normal(0.0, self.config.noise_c, len(motes))
         readings = self.failures.reported(motes, sensed)
-        s = qs % self._R
         lg = self.logic
-        in_disc = lambda: self._disc[s[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)  # noqa: E731
-        flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, self._depth[s, motes])
-        n = len(motes)
-        b = _batch(motes, DATA, qs, t_o, readings, flag, fwd, self._parent[s, motes], missing, 0, 0, origin=motes,
+        if q1 is None:
+            s = qs % self._R
+            depth, parent = self._depth[s, motes], self._parent[s, motes]
+        else:  # one query: its rows
+            s = q1 % self._R
+            depth, parent = self._depth[s].take(motes), self._parent[s].take(motes)
+        in_disc = lambda: self._disc[(qs % self._R)[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)  # noqa: E731
+        flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, depth)
+        b = _batch(motes, DATA, qs, t_o, readings, flag, fwd, parent, missing, 0, 0, origin=motes,
                    why=why, alive=alive, epoch=epoch, width=self._bw)
         if self.config.pickup:
             near = fwd & self._near_robot(t_o + self.config.radio_delay, motes)
             b[0][_D][near] = self.n_motes  # straight to the robot's mote
-            own = fwd & ~near & (self._pick[s] == motes)  # a pick-up mote's own answers: kept
+            own = fwd & ~near & (self._pick[qs % self._R] == motes)  # a pick-up mote's own answers: kept
             if _nz(own):
                 i = own.nonzero()[0]
                 rows = _rows(b, i)
@@ -773,15 +780,17 @@ class SensorNetwork:
         else:
             am, rm = a, r
         if len(am):
-            self.logic.addressed(rm, sender[am], q[am])
+            self.logic.addressed(rm, sender[am], q[am] if one is None else one)
             f = b[0][_F][am] != 0
-            if _nz(f):
-                rm = rm[f]
-                nb = _rows(b, am[f])  # the forwards
+            nf = _nz(f)
+            if nf:
+                if nf < len(f):  # (spatiotemporal: every one is forwarded)
+                    am, rm = am[f], rm[f]
+                nb = _rows(b, am)  # the forwards
                 ints = nb[0]
                 ints[_S] = rm
                 ints[_K] = FORWARD
-                ints[_D] = self._parent[ints[_Q] % self._R, rm]
+                ints[_D] = self._parent[ints[_Q] % self._R, rm] if one is None else self._parent[one % self._R].take(rm)
                 ints[_H] += 1
                 self._slot(_key(t + self._proc) + self._rd_us)[1].append(nb)
         if n_rob:

@@ -493,7 +493,9 @@ class SensorNetwork:
         else:  # one query: its rows
             s = q1 % self._R
             depth, parent = self._depth[s].take(motes), self._parent[s].take(motes)
-        in_disc = lambda: self._disc[(qs % self._R)[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)  # noqa: E731
+        def in_disc():
+            return self._disc[(qs % self._R)[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)
+
         flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, depth)
         b = _batch(motes, DATA, qs, t_o, readings, flag, fwd, parent, missing, 0, 0, origin=motes,
                    why=why, alive=alive, epoch=epoch, width=self._bw)
@@ -693,9 +695,10 @@ class SensorNetwork:
         floats = b[1].take(ar, 1).tolist()
         queries = self.queries
         pending = self._pending
+        robots = robots if isinstance(robots, list) else robots.tolist()
         for j, (robot, o, qi, k, temp, rt, border, hops, ae, ls) in enumerate(zip(
-                robots if isinstance(robots, list) else robots.tolist(), ints[_O], ints[_Q], ints[_K], floats[_T], floats[_RT], ints[_B], ints[_H],
-                ints[_AE], ints[_LS])):
+                robots, ints[_O], ints[_Q], ints[_K], floats[_T], floats[_RT], ints[_B], ints[_H], ints[_AE],
+                ints[_LS])):
             append = pending[robot].append
             if k == SHARE:
                 pending[robot].extend(

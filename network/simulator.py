@@ -493,7 +493,8 @@ class SensorNetwork:
         else:  # one query: its rows
             s = q1 % self._R
             depth, parent = self._depth[s].take(motes), self._parent[s].take(motes)
-        def in_disc():
+
+        def in_disc():  # (n, K): whether each mote's neighbours lie in its query's disc
             return self._disc[(qs % self._R)[:, None], lg.nbr.take(motes, 0)] & lg.valid.take(motes, 0)
 
         flag, fwd, why, missing, alive, epoch = lg.originate(motes, qs, readings, t_o, in_disc, depth)

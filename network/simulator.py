@@ -851,23 +851,30 @@ class SensorNetwork:
         self._joined[slot, r] = True
         self._parent[slot, r] = s
         self._depth[slot, r] = d
-        self._flood_and_answer(t, _full(len(r), q, np.int64), r, d)
+        self._flood_and_answer(t, q, r, d)
 
-    def _flood_and_answer(self, t: float, q: np.ndarray, r: np.ndarray, depth: np.ndarray) -> None:
-        """Motes ``r`` joined queries ``q`` at ``t`` at hop ``depth``: they rebroadcast the query
-        and answer it every ``t_p`` s until its end (those inside its disc)."""
+    def _flood_and_answer(self, t: float, q, r: np.ndarray, depth: np.ndarray) -> None:
+        """Motes ``r`` joined queries ``q`` (array, or an int: one query) at ``t`` at hop ``depth``:
+        they rebroadcast the query and answer it every ``t_p`` s until its end (those inside its disc)."""
         cfg = self.config
         n = len(r)
         t_send = t + self._proc
         k_send = _key(t_send)
         self._slot(k_send + self._rd_us)[1].append(
             _batch(r, QUERY, q, t_send, 0.0, False, False, -1, _empty(n), 0, depth, width=self._bw))
-        inside = self._disc[q % self._R, r]
-        q, r = q[inside], r[inside]
-        if not len(q):
-            return
-        q0 = int(q[0])
-        groups = [(q0, r)] if _every(q == q0) else [(qq, r[q == qq]) for qq in np.unique(q).tolist()]
+        if isinstance(q, (int, np.integer)):
+            q = int(q)
+            r = r[self._disc[q % self._R].take(r)]
+            if not len(r):
+                return
+            groups = [(q, r)]
+        else:
+            inside = self._disc[q % self._R, r]
+            q, r = q[inside], r[inside]
+            if not len(q):
+                return
+            q0 = int(q[0])
+            groups = [(q0, r)] if _every(q == q0) else [(qq, r[q == qq]) for qq in np.unique(q).tolist()]
         for qq, motes in groups:
             t_end = self._ring_end[qq % self._R]
             item = (qq, motes, _full(len(motes), qq, np.int64))  # query, motes, the query per mote

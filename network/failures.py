@@ -23,6 +23,7 @@ class Failures:
         self.cause = np.zeros(n_motes, dtype=np.int8)
         self.lie_mode = np.zeros(n_motes, dtype=np.int8)  # 0 truthful, 1 stuck, 2 offset
         self.lie_value = np.zeros(n_motes)
+        self._lying = False  # whether any mote was ever made to lie
         n_break = int(round(config.failure_rate * n_motes))
         if n_break:
             self.break_motes(rng.choice(n_motes, n_break, replace=False), config.failure_time)
@@ -42,19 +43,24 @@ class Failures:
         if mode not in ("stuck", "offset"):
             raise ValueError(f"lie_mode: must be stuck or offset, got {mode!r}")
         ids = np.asarray(ids, dtype=int)
+        self._lying = True
         self.lie_mode[ids] = 1 if mode == "stuck" else 2
         self.lie_value[ids] = value
 
-    def observe(self, t: float, true_temps: np.ndarray) -> None:
-        """Destroy every working mote whose true temperature at ``t`` exceeds the limit."""
+    def observe(self, t: float, true_temps: np.ndarray) -> bool:
+        """Destroy every working mote whose true temperature at ``t`` exceeds the limit; whether any was."""
         hot = (true_temps > self.config.destroy_temperature) & (self.fail_time > t)
         if _nz(hot):
             self.fail_time[hot] = t
             self.cause[hot] = DESTROYED
+            return True
+        return False
 
     def reported(self, ids: np.ndarray, true_temps: np.ndarray) -> np.ndarray:
         """Readings (degC) motes ``ids`` put in their messages, given their true temperatures."""
-        out = np.asarray(true_temps, dtype=float).copy()
+        out = np.array(true_temps, dtype=float)  # a copy
+        if not self._lying:
+            return out
         mode = self.lie_mode[ids]
         if _nz(mode):
             v = self.lie_value[ids]

@@ -35,11 +35,15 @@ class Links:
         self.robots = np.zeros((self.nr, self.nr), dtype=bool)  # robot a -> robot b
         self._keep = m + self.nr <= DENSE_MAX
         self._dense = None
-        self._rows = None  # small networks: each mote's receivers (motes, then robots' motes), an array each
+        self._rows = None  # small networks: each node's receivers (motes, then robots' motes), an array each
         if self._keep:
             self.dense()
-            self._rows = [self.indices[a:b] for a, b in zip(self.indptr[:-1].tolist(), self.indptr[1:].tolist())]
-            self._mote_rows = list(self._rows)
+            self._mote_rows = [self.indices[a:b] for a, b in zip(self.indptr[:-1].tolist(), self.indptr[1:].tolist())]
+            self._rows = self._mote_rows + [self._robot_row(a) for a in range(self.nr)]
+            self._cnt = np.fromiter(map(len, self._rows), np.int64, len(self._rows))  # the length of each
+            self._flat = None  # the rows end to end (built on demand, again when a row changes) and
+            self._start = None  # where each starts there
+            self._ar = np.arange(len(self.indices) + 64, dtype=np.int64)  # 0, 1, ... (grown on demand)
 
     @classmethod
     def from_dense(cls, links: np.ndarray, n_robots: int) -> "Links":
@@ -57,6 +61,10 @@ class Links:
         for i in changed.tolist() if len(changed) else ():
             extra = self.m + np.flatnonzero(self.robot_in[:, i])
             self._rows[i] = np.r_[self._mote_rows[i], extra] if len(extra) else self._mote_rows[i]
+            self._cnt[i] = len(self._rows[i])
+            self._flat = None
+        if self._rows is not None:
+            self._set_robot_rows([robot])
         if self._keep:
             i = self.m + robot
             self._dense[i, :self.m] = self.robot_out[robot]
@@ -69,10 +77,20 @@ class Links:
         others = np.asarray(others, dtype=np.int64)
         self.robots[a, others] = near
         self.robots[others, a] = near
+        if self._rows is not None:
+            self._set_robot_rows([a] + others.tolist())
         if self._keep:
             self._dense[self.m:, self.m:] = self.robots
         else:
             self._dense = None
+
+    def _set_robot_rows(self, robots) -> None:
+        for a in robots:
+            row = self._robot_row(a)
+            if not np.array_equal(row, self._rows[self.m + a]):
+                self._rows[self.m + a] = row
+                self._cnt[self.m + a] = len(row)
+                self._flat = None
 
     def dense(self) -> np.ndarray:
         """(M + R, M + R) bool: ``[i, j]`` when j hears i (built on demand, kept until a robot moves)."""
@@ -111,16 +129,28 @@ class Links:
         return out
 
     def receivers(self, senders: np.ndarray, can_hear: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every link from ``senders`` (n,) to a node with ``can_hear`` (M + R,): (index into
+        """Every link from ``senders`` (n,) to a node with ``can_hear`` (M + R,; None: every node): (index into
         ``senders``, receiver id) in row-major order (sender by sender, receivers ascending), as
         ``np.nonzero(dense[senders] & can_hear)`` gives them, and the links per sender."""
         s = np.asarray(senders, dtype=np.int64)
         if self._rows is not None:  # the senders' rows joined: what the dense matrix's nonzero gives
-            n, m, rows = len(s), self.m, self._rows
-            got = [rows[i] if i < m else self._robot_row(i - m) for i in s.tolist()]
-            cnt = np.fromiter(map(len, got), np.int64, n)
-            rj = np.concatenate(got) if n else np.zeros(0, np.int64)
-            ti = np.repeat(np.arange(n, dtype=np.int64), cnt)
+            n = len(s)
+            if not n:
+                return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
+            if self._flat is None:
+                self._flat = np.concatenate(self._rows)
+                self._start = np.r_[0, np.cumsum(self._cnt)[:-1]].astype(np.int64)
+            cnt = self._cnt.take(s)
+            ends = cnt.cumsum()
+            total = int(ends[-1])
+            if max(total, n) > len(self._ar):
+                self._ar = np.arange(2 * max(total, n), dtype=np.int64)
+            at = (self._start.take(s) - (ends - cnt)).repeat(cnt)  # each receiver's place in the flat rows
+            at += self._ar[:total]
+            rj = self._flat.take(at)
+            ti = self._ar[:n].repeat(cnt)
+            if can_hear is None:
+                return ti, rj, cnt
             keep = can_hear[rj]
             if not _every(keep):
                 ti, rj = ti[keep], rj[keep]
@@ -141,8 +171,8 @@ class Links:
             at = ends[et] if len(et) else et
             ti = np.insert(ti, at, et)
             rj = np.insert(rj, at, er)
-        keep = can_hear[rj]
-        if not _every(keep):
+        keep = can_hear[rj] if can_hear is not None else None
+        if keep is not None and not _every(keep):
             ti, rj = ti[keep], rj[keep]
         return ti, rj, np.bincount(ti, minlength=n)
 

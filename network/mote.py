@@ -64,11 +64,13 @@ import numpy as np
 
 from network.messages import FLAG_CHANGE, FLAG_OFF, FLAGGED, HEARTBEAT, liveness_bits, max_missing
 from network.messages import empty_tuples as _empty
+from network.small import any_rows as _any_rows
 from network.small import every as _every
 from network.small import full as _full
 from network.small import nz as _nz
 
 _NEVER = -1  # evidence epoch meaning "no evidence"
+_I32_MIN = np.int32(np.iinfo(np.int32).min)
 _COLMAP_MAX = 2048  # up to this many motes a dense (M, M) map finds a pair's column
 
 
@@ -153,6 +155,16 @@ def relay_period(config) -> float:
     return max(room, 0.0) / float(heartbeat_tries(config, 1))
 
 
+def _or_rows(rows: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """``np.logical_or.reduceat(rows, starts, axis=0)`` for (n, W) bool rows, on their packed bits
+    (64 ids a word when the row's bytes allow): the same result, several times faster."""
+    p = np.packbits(rows, axis=1)
+    if p.shape[1] % 8 == 0:
+        p = p.view(np.uint64)
+    return np.unpackbits(np.bitwise_or.reduceat(p, starts, axis=0).view(np.uint8), axis=1,
+                         count=rows.shape[1]).view(bool)
+
+
 def epoch_of(config, t):
     """Liveness epoch index of time ``t`` (s, scalar or array): ``floor(t / liveness_epoch)``."""
     return np.floor(np.asarray(t, dtype=float) / config.liveness_epoch + 1e-9).astype(np.int64)
@@ -200,6 +212,7 @@ class MoteLogic:
         #: ids a liveness bitmap spans at most (``network.messages.liveness_bits``), at most M; 0
         #: without border-response (no bitmaps)
         self.bitmap_width = min(int(liveness_bits(config.payload_bytes, 0)), m) if self.border_mode else 0
+        self._bits0 = int(liveness_bits(config.payload_bytes, 0))  # ids a bitmap holds beside no missing id
         w = config.query_period
         self._windows = (config.missing_after * w, config.quiet_missing_after * w)  # flag change, quiet
         self._report_after = report_periods(config)
@@ -230,7 +243,8 @@ class MoteLogic:
               own_reading: np.ndarray | None = None, temps: np.ndarray | None = None, robots: bool = True) -> None:
         """Motes ``receivers`` heard ``senders`` at ``t`` (ids >= M: a robot's mote);
         ``own_reading`` marks originations (the sender's own reading ``temps``; True: all of them),
-        which neighbours remember for the border rule; ``robots`` False: no sender is a robot's mote."""
+        which neighbours remember for the border rule (only under border-response, the one rule that
+        reads them); ``robots`` False: no sender is a robot's mote."""
         m = len(self.nbr)
         robot = senders >= m if robots else None
         if robots and _nz(robot):
@@ -241,6 +255,8 @@ class MoteLogic:
         else:
             idx = self._col(receivers, senders)
             self._heard.reshape(-1)[idx] = t
+        if not self.border_mode:
+            return
         if own_reading is True:
             self.nb_temp.reshape(-1)[idx] = temps
             self.nb_time.reshape(-1)[idx] = t
@@ -250,7 +266,8 @@ class MoteLogic:
             self.nb_time.reshape(-1)[i] = t
 
     def addressed(self, parents: np.ndarray, children: np.ndarray, queries: np.ndarray) -> None:
-        """``parents`` received data addressed to them by ``children`` (motes) for ``queries``."""
+        """``parents`` received data addressed to them by ``children`` (motes) for ``queries`` (or one
+        query id for all)."""
         i = self._col(parents, children)
         cq = self.child_q.reshape(-1)
         cq[i] = np.maximum(cq[i], queries)
@@ -279,8 +296,14 @@ class MoteLogic:
                 else:
                     np.maximum.at(ev, (r, ids), e.astype(ev.dtype))
         if _nz(quiet_low):
-            np.maximum.at(ev, (receivers[quiet_low], origins[quiet_low]),
-                          epoch_of(self.cfg, reading_times[quiet_low]).astype(ev.dtype))
+            i = quiet_low.nonzero()[0]
+            r, o = receivers.take(i), origins.take(i)
+            e = epoch_of(self.cfg, reading_times.take(i)).astype(ev.dtype)
+            e0 = e[0]
+            if _every(e == e0):  # one epoch (the usual case): a pair heard twice gets the same maximum
+                ev[r, o] = np.maximum(ev[r, o], e0)
+            else:
+                np.maximum.at(ev, (r, o), e)
         cancel = own & ~quiet_low
         if _nz(cancel):
             ev[receivers[cancel], origins[cancel]] = _NEVER
@@ -295,71 +318,86 @@ class MoteLogic:
         else:
             groups = [(ek, receivers[epochs == ek], alive[epochs == ek]) for ek in np.unique(epochs).tolist()]
         for ek, rr, ll in groups:
-            order = np.argsort(rr, kind="stable")
+            order = rr.argsort(kind="stable")
             rr = rr[order]
             head = np.empty(len(rr), dtype=bool)  # the first row of each hearer
             head[0] = True
             np.not_equal(rr[1:], rr[:-1], out=head[1:])
-            starts = np.flatnonzero(head)
+            starts = head.nonzero()[0]
             u = rr[starts]
-            anyl = np.logical_or.reduceat(ll[order], starts, axis=0)
-            evu = ev[u]
-            np.maximum(evu, ek, out=evu, where=anyl)
+            anyl = _or_rows(ll.take(order, 0), starts)
+            evu = ev.take(u, 0)
+            np.maximum(evu, np.where(anyl, np.int32(ek), _I32_MIN), out=evu)
             ev[u] = evu
 
     def originate(self, motes: np.ndarray, queries: np.ndarray, readings: np.ndarray, t: float,
                   in_disc: np.ndarray, depths: np.ndarray):
         """Data period of ``motes`` at ``t`` s for ``queries``; ``in_disc`` (n, K) bool is whether
-        each mote's neighbours (``nbr[motes]``, padding False) lie in its current query disc,
+        each mote's neighbours (``nbr[motes]``, padding False) lie in its current query disc (or a
+        function giving it, called only when some child may be missing),
         ``depths`` (n,) its hop depth in that query's tree. Returns (border flag, forward, kind:
         FLAGGED / HEARTBEAT / FLAG_CHANGE / FLAG_OFF, missing tuples per mote, liveness bitmaps
-        as (start (n,), window (n, ``bitmap_width``) bool): ids ``start + column``, their epoch (n,))."""
+        as (start (n,), window (n, ``bitmap_width``) bool): ids ``start + column``, their epoch (n,));
+        without border-response the same for every mote: (True, True, FLAGGED, missing, None, epoch)."""
         cfg = self.cfg
         n = len(motes)
-        child = self.child_q[motes] >= (queries - self._child_queries)[:, None]
-        unheard = self._heard[motes] <= self.prev_tick[motes][:, None]  # not heard since the last period
-        miss = np.where(child & unheard, self.miss[motes] + 1, 0)
-        was = self.missing[motes]
-        mis = (was | (child & (miss >= self._report_after))) & unheard & in_disc
-        left = self.report_left[motes]
-        new = mis > was  # newly missing
-        if _nz(new):
-            left = np.where(new, report_tries(cfg, depths)[:, None], left)
-        listed = mis & (left > 0)
-        some = bool(_nz(listed))
+        child = self.child_q.take(motes, 0) >= (queries - self._child_queries)[:, None]
+        unheard = self._heard.take(motes, 0) <= self.prev_tick.take(motes)[:, None]  # not heard since the last period
+        miss = np.where(child & unheard, self.miss.take(motes, 0) + 1, 0)
+        was = self.missing.take(motes, 0)
+        any_was = _nz(was)
+        if any_was or self._report_after < 1:
+            mis = (was | (child & (miss >= self._report_after))) & unheard
+        else:  # a count that reaches the report (>= 1) is that of an unheard child
+            mis = miss >= self._report_after
+        some = False
+        any_mis = _nz(mis)
+        if any_mis:  # a child may be missing: only then does the disc matter
+            mis &= in_disc() if callable(in_disc) else in_disc
+            any_mis = _nz(mis)
+            left = self.report_left.take(motes, 0)
+            new = mis > was  # newly missing
+            if _nz(new):
+                left = np.where(new, report_tries(cfg, depths)[:, None], left)
+            listed = mis & (left > 0)
+            some = bool(_nz(listed))
         if some:
             n_listed = listed.sum(axis=1)
-            for i in np.flatnonzero(n_listed > self._max_missing):  # the packet holds so many ids: the others wait
-                keep = np.flatnonzero(listed[i])[: self._max_missing]
+            for i in (n_listed > self._max_missing).nonzero()[0]:  # the packet holds so many ids: the others wait
+                keep = listed[i].nonzero()[0][: self._max_missing]
                 listed[i] = False
                 listed[i, keep] = True
             n_listed = listed.sum(axis=1)
             self.report_left[motes] = np.where(listed, left - 1, np.where(mis, left, 0))
         else:
             n_listed = np.zeros(n, dtype=np.int64)
-            self.report_left[motes] = np.where(mis, left, 0)
+            if any_mis:
+                self.report_left[motes] = np.where(mis, left, 0)
+            elif any_was:  # (report_left is nonzero only where missing: otherwise these rows are 0 already)
+                self.report_left[motes] = 0
         self.miss[motes] = miss
-        self.missing[motes] = mis
+        if any_was or any_mis:  # (otherwise these rows are False already)
+            self.missing[motes] = mis
         self.prev_tick[motes] = t
         missing = _empty(n)
         if some:
             has_missing = n_listed > 0
             nbr = self.nbr[motes]
-            for i in np.flatnonzero(has_missing):
+            for i in has_missing.nonzero()[0]:
                 missing[i] = tuple(nbr[i, listed[i]].tolist())
         else:
             has_missing = False
-        epoch = _full(n, math.floor(t / cfg.liveness_epoch + 1e-9), dtype=np.int64)  # epoch_of(cfg, t)
-        if not self.border_mode:
-            flag = _full(n, True, bool)
-            return flag, flag, _full(n, FLAGGED, dtype=np.int8), missing, self._no_bitmaps(n), epoch
+        e = math.floor(t / cfg.liveness_epoch + 1e-9)  # epoch_of(cfg, t)
+        if not self.border_mode:  # every message flagged and forwarded, no bitmaps
+            return True, True, FLAGGED, missing, None, e
+        epoch = _full(n, e, dtype=np.int64)
         thr = cfg.border_threshold
-        fresh = self.nb_time[motes] >= t - cfg.silence_ticks * cfg.t_p
-        nb_high = self.nb_temp[motes] >= thr
+        fresh = self.nb_time.take(motes, 0) >= t - cfg.silence_ticks * cfg.t_p
+        nb_high = self.nb_temp.take(motes, 0) >= thr
         own_high = readings >= thr
-        any_high = own_high | (fresh & nb_high).any(axis=1)
-        any_low = ~own_high | (fresh & ~nb_high).any(axis=1)
-        flag = (any_high & any_low) | ~fresh.any(axis=1) | has_missing | ~self.started[motes]
+        any_high = own_high | _any_rows(fresh & nb_high)
+        any_low = ~own_high | _any_rows(fresh & ~nb_high)
+        flag = (any_high & any_low) | ~_any_rows(fresh) | has_missing | ~self.started[motes]
         self.started[motes] = True
         turned_off = ~flag & self.flag[motes]
         self.off_since[motes[turned_off]] = t
@@ -373,12 +411,12 @@ class MoteLogic:
         kind = np.where(flag, FLAGGED, np.where(beat, np.where(changing & ~relay | turned_off, FLAG_CHANGE, HEARTBEAT),
                                                 FLAG_OFF))
         if _nz(beat):
-            b = np.flatnonzero(beat)
+            b = beat.nonzero()[0]
             period = np.where(relay[b], self._relay,
                               heartbeat_period(cfg, depths[b], np.where(changing[b], w_change, w_quiet)))
             self.due[motes[b]] = np.maximum(due[b] + period, t + period - cfg.t_p)  # a fixed grid
         self.due[motes[flag]] = t  # the first flag-off message after a flagged one goes at once
-        alive = self._window(self._bitmap(motes, int(epoch[0]), n_listed))
+        alive = self._window(self._bitmap(motes, e, n_listed))
         return flag, flag | beat, kind.astype(np.int8), missing, alive, epoch
 
     def _no_bitmaps(self, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -399,17 +437,17 @@ class MoteLogic:
     def _bitmap(self, motes: np.ndarray, epoch: int, n_missing: np.ndarray) -> np.ndarray:
         """(n, M) bool: the quiet-low motes each of ``motes`` knows alive in ``epoch``, as far as
         its packet has room (see the module docstring)."""
-        alive = self.evidence[motes] >= epoch
+        alive = self.evidence.take(motes, 0) >= epoch
         alive[np.arange(len(motes)), motes] = False
-        rows = alive.any(axis=1)
-        if not _nz(rows):
-            return alive
+        rows = _any_rows(alive)
         m = alive.shape[1]
+        if not _nz(rows) or (self._bits0 >= m and not _nz(n_missing)):  # every bitmap fits whole
+            return alive
         bits = liveness_bits(self.cfg.payload_bytes, n_missing)
         lo = np.argmax(alive, axis=1)
         hi = m - 1 - np.argmax(alive[:, ::-1], axis=1)
-        for i in np.flatnonzero(rows & (hi - lo + 1 > bits)):
-            ids = np.flatnonzero(alive[i])
+        for i in (rows & (hi - lo + 1 > bits)).nonzero()[0]:
+            ids = alive[i].nonzero()[0]
             mote = motes[i]
             after = ids[ids >= self.cursor[mote]]
             start = int(after[0]) if len(after) else int(ids[0])

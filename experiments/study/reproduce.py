@@ -66,6 +66,7 @@ class Reproduction:
     sampled: list[str]
     differences: list[Difference] = field(default_factory=list)
     failed: list[str] = field(default_factory=list)  # sampled rows whose re-run failed (software errors)
+    errors: dict = field(default_factory=dict)  # key -> the failed re-run's error message
 
     @property
     def changed(self) -> list[Difference]:
@@ -95,7 +96,7 @@ class Reproduction:
             diffs = [d for d in self.changed if d.key == key]
             more = f" (+{len(diffs) - 4} more)" if len(diffs) > 4 else ""
             lines.append(f"  {key}: {', '.join(str(d) for d in diffs[:4])}{more}")
-        lines.extend(f"  {key}: the re-run failed" for key in self.failed)
+        lines.extend(f"  {key}: the re-run failed: {self.errors.get(key, 'no row')}" for key in self.failed)
         added = self.added_fields
         if added:
             rows = len({d.key for d in self.differences if d.added})
@@ -174,6 +175,8 @@ def reproduce(source: str | Path, n: int = 10, seed: int = 0, *, workers: int | 
         new = fresh.get(r["key"])
         if new is None or new["status"] != "ok":
             rep.failed.append(r["key"])
+            err = (new or {}).get("error") or {}
+            rep.errors[r["key"]] = f"{err.get('type', '?')}: {err.get('message', '')}" if err else "no row"
         else:
             rep.differences.extend(compare(r["result"], new["result"], r["key"]))
     return rep

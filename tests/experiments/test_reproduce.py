@@ -29,6 +29,13 @@ def test_recorded_runs_reproduce_and_a_changed_row_is_named(tmp_path, capsys):
     assert "1 reproduce every recorded field, 1 differ" in out and f"{rows[0]['key']}: travel_time_s" in out
     assert "1 of the rows do not record (added since): messages.sent" in out
 
+    rows[0]["config"]["run"]["physics_dt"] = -1.0  # a config this code refuses: the re-run fails, saying why
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text(json.dumps(rows[0]) + "\n")
+    assert cli(["reproduce", str(bad), "--workers", "1", "--no-progress"]) == 1
+    out = capsys.readouterr().out
+    assert "0 differ, 1 failed" in out and "the re-run failed: ValueError: run.physics_dt" in out
+
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     assert cli(["reproduce", str(tmp_path / "none")]) == 2
